@@ -1,0 +1,14 @@
+"""optiride: multi-objective optimisation of ship ride-control systems.
+
+Physics (vessel, waves, actuators, comfort, controllers) -> conditions -> kernel |
+reference -> simulate -> objectives -> problems -> study -> run_pareto.py.
+"""
+
+__version__ = "0.1.0"
+
+from .conditions import SeaCondition  # noqa: E402
+from .simulate import BatchSimulator, simulate, GAIN_COLUMNS, METRICS, METRIC_UNITS  # noqa: E402
+from .vessel import default_vessel, load_vessel  # noqa: E402
+
+__all__ = ["SeaCondition", "BatchSimulator", "simulate", "GAIN_COLUMNS", "METRICS",
+           "METRIC_UNITS", "default_vessel", "load_vessel", "__version__"]

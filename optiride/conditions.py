@@ -1,0 +1,250 @@
+"""Sea conditions and their preparation for simulation.
+
+A :class:`SeaCondition` names what the ship meets (speed, sea state, heading, the wave
+realisation's seed, duration, transient). :func:`prepare_condition` turns it, for one
+vessel and one time step, into everything that is open-loop and so shared by every
+candidate controller (common random numbers): the ZOH-discretised plant and sickness
+filter, the wave forces and the wave elevation at each foil.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import waves
+from .actuators import lift_coefficient
+from .comfort import SICKNESS_FILTER
+from .constants import knots_to_ms
+from .statespace import discretise_siso, ship_state_space, zoh
+
+SPEEDS_KN = (20.0, 30.0, 40.0)
+SEA_METHODS = ("spectrum", "shaping_filter")
+
+
+@dataclass(frozen=True)
+class SeaCondition:
+    """speed_kn [kn]; ssn: sea state number (4, 5, 6) or None with hs [m] and tp [s]
+    given; seed: of the wave realisation; duration_s [s]: the record that is scored;
+    transient_s [s]: simulated first and discarded; heading_deg [deg]: 180 = head seas
+    (90-180 supported); spectrum: 'bretschneider' (the paper's) or 'jonswap';
+    method: 'spectrum' (random-phase synthesis) or 'shaping_filter' (eq. 13, the
+    paper's method, scaled to Hs)."""
+
+    speed_kn: float = 40.0
+    ssn: int | None = 5
+    seed: int = 0
+    duration_s: float = 600.0
+    transient_s: float = 50.0
+    heading_deg: float = 180.0
+    spectrum: str = "bretschneider"
+    method: str = "spectrum"
+    hs: float | None = None
+    tp: float | None = None
+
+    def __post_init__(self):
+        def num(name, v, positive=True, allow_zero=False):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"SeaCondition.{name} must be a finite number, got {v!r}")
+            if positive and (v < 0 or (v == 0 and not allow_zero)):
+                raise ValueError(f"SeaCondition.{name} must be {'>= 0' if allow_zero else '> 0'}, got {v!r}")
+
+        num("speed_kn", self.speed_kn)
+        num("duration_s", self.duration_s)
+        num("transient_s", self.transient_s, allow_zero=True)
+        num("heading_deg", self.heading_deg, positive=False)
+        if not 90.0 <= self.heading_deg <= 180.0:
+            raise ValueError(f"SeaCondition.heading_deg must be within 90-180 deg, got {self.heading_deg}")
+        if self.ssn is None:
+            if self.hs is None or self.tp is None:
+                raise ValueError("SeaCondition: give ssn, or both hs and tp")
+            num("hs", self.hs, allow_zero=True)
+            num("tp", self.tp)
+        else:
+            waves.sea_state(self.ssn)
+            for name in ("hs", "tp"):
+                v = getattr(self, name)
+                if v is not None:
+                    num(name, v, allow_zero=(name == "hs"))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            raise ValueError(f"SeaCondition.seed must be a non-negative integer, got {self.seed!r}")
+        waves.spectrum_function(self.spectrum)
+        if self.method not in SEA_METHODS:
+            raise ValueError(f"SeaCondition.method must be one of {SEA_METHODS}, got {self.method!r}")
+
+    @property
+    def speed(self):
+        """Ship speed [m/s]."""
+        return knots_to_ms(self.speed_kn)
+
+    @property
+    def heading(self):
+        """Heading [rad]."""
+        return math.radians(self.heading_deg)
+
+    @property
+    def significant_height(self):
+        """Hs [m]."""
+        return self.hs if self.hs is not None else waves.sea_state(self.ssn).hs
+
+    @property
+    def modal_period(self):
+        """Tp [s]."""
+        return self.tp if self.tp is not None else waves.sea_state(self.ssn).tp
+
+    @property
+    def peak_encounter_frequency(self):
+        """Encounter frequency of the spectral peak [rad/s] (eqs 3-7)."""
+        return float(waves.encounter_frequency(2 * math.pi / self.modal_period, self.speed,
+                                               self.heading))
+
+    def label(self):
+        sea = f"SSN{self.ssn}" if self.ssn is not None else f"Hs{self.hs:g}Tp{self.tp:g}"
+        return f"{self.speed_kn:g}kn-{sea}-{self.heading_deg:g}deg-seed{self.seed}"
+
+
+@dataclass(frozen=True)
+class FoilData:
+    """A foil reduced to the numbers the kernel needs (SI, radians, kN)."""
+
+    present: bool
+    lift_gain: float        # 0.5 rho A C_La U^2 * lift_scale [kN/rad]
+    x: float                # [m] ahead of the c.o.g.
+    depth: float            # [m]
+    angle_min: float        # [rad]
+    angle_max: float        # [rad]
+    rate_max: float         # [rad/s]
+    flow_terms: bool
+    sign: float             # feedback sign
+    cpmin: tuple            # (c0, c1 [1/deg], c2 [1/deg^2])
+    eta: np.ndarray = field(repr=False)  # wave elevation at the foil [m], per step
+
+
+@dataclass(frozen=True)
+class PreparedCondition:
+    """Everything open-loop for one (vessel, condition, dt).
+
+    Arrays over time have length n_steps = n_transient + n_record; step k is t = k dt.
+    ad (4, 4), bd (4, 2): ZOH plant; c_wva (4,), d_wva (2,): WVA output;
+    force_out (n_steps, 2): wave heave force [kN] and pitch moment [kN m] at t_k;
+    force_mid (n_steps, 2): the same at t_k + dt/2, held over each step (a centred
+    hold: second-order accurate in dt for the smooth, precomputed wave forcing);
+    sick_*: eq. 12 filter, ZOH; approximations: what this preparation had to assume.
+    """
+
+    condition: SeaCondition
+    dt: float
+    speed: float
+    n_transient: int
+    n_record: int
+    ad: np.ndarray
+    bd: np.ndarray
+    c_wva: np.ndarray
+    d_wva: np.ndarray
+    force_out: np.ndarray = field(repr=False)
+    force_mid: np.ndarray = field(repr=False)
+    eta_cog: np.ndarray = field(repr=False)
+    tfoil: FoilData
+    flaps: FoilData
+    sick_ad: np.ndarray
+    sick_bd: np.ndarray
+    sick_c: np.ndarray
+    sick_d: float
+    approximations: tuple
+
+    @property
+    def n_steps(self):
+        return self.n_transient + self.n_record
+
+
+def _foil_data(foil, speed, comps, eta_fn):
+    if foil is None:
+        return FoilData(False, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, False, 1.0, (0.41, 0.0, 0.0),
+                        np.zeros(comps.n_samples))
+    gain = lift_coefficient(foil.area, foil.cl_alpha, speed) * foil.lift_scale
+    return FoilData(True, gain, foil.x, foil.depth, foil.angle_min, foil.angle_max,
+                    foil.rate_max, foil.flow_terms, foil.feedback_sign,
+                    (foil.cpmin0, foil.cpmin1, foil.cpmin2), eta_fn(foil.x))
+
+
+def force_gains(vessel, comps, speed_kn):
+    """Complex heave [kN/m] and pitch [kN m/m] gains of each wave component, and the
+    approximation used (None when the vessel has the force model of this speed).
+
+    For a speed without a printed model the nearest speed's transfer functions are kept
+    fixed in *wave* frequency and remapped to this speed's encounter frequency
+    (MODEL_REFERENCE s4): component of wave frequency omega gets G_ref(j omega_e,ref(omega)).
+    """
+    fm, exact = vessel.force_model(speed_kn)
+    if exact:
+        s = 1j * comps.omega_e
+        note = None
+    else:
+        u_ref = knots_to_ms(fm.speed_kn)
+        s = 1j * waves.encounter_frequency(comps.omega, u_ref, comps.heading)
+        note = (f"waves-to-forces at {speed_kn:g} kn: the {fm.speed_kn:g} kn model (eqs 9-10) "
+                f"remapped at fixed wave frequency (not printed in the seed)")
+    heave = fm.heave(s)
+    pitch = fm.pitch(s)
+    heave[comps.amplitude == 0] = 0.0
+    pitch[comps.amplitude == 0] = 0.0
+    return heave, pitch, note
+
+
+def prepare_condition(vessel, condition, dt):
+    """Prepare one condition for one vessel at time step dt [s] (see the class doc)."""
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    c = condition
+    n_transient = int(round(c.transient_s / dt))
+    n_record = int(round(c.duration_s / dt))
+    if n_record < 2:
+        raise ValueError(f"SeaCondition.duration_s = {c.duration_s} s is shorter than two steps of {dt} s")
+    n_steps = n_transient + n_record
+    speed = c.speed
+    approximations = []
+    if abs(c.speed_kn - 40.0) > 1e-9:
+        approximations.append(f"hull coefficients at {c.speed_kn:g} kn: the 40 kn set frozen at "
+                              f"omega_e = 1.46 rad/s (Fig. 4 illegible in the seed)")
+    rng = np.random.default_rng(c.seed)
+    hs, tp = c.significant_height, c.modal_period
+    if c.method == "spectrum":
+        spec_fn = waves.spectrum_function(c.spectrum)
+        comps = waves.random_phase_components(lambda w: spec_fn(w, hs, tp), speed, n_steps, dt,
+                                              rng, c.heading)
+    else:
+        peak = c.peak_encounter_frequency
+        exact = c.ssn == 5 and abs(c.speed_kn - 40.0) < 1e-9 and c.heading_deg == 180.0 \
+            and c.hs is None and c.tp is None
+        if not exact:
+            approximations.append(f"shaping filter for {c.label()}: eq. 13 (SSN5, 40 kn) "
+                                  f"stretched to peak at {peak:.3f} rad/s and scaled to Hs")
+            comps = waves.shaping_filter_components(hs, speed, n_steps, dt, rng, c.heading, peak)
+        else:
+            comps = waves.shaping_filter_components(hs, speed, n_steps, dt, rng, c.heading)
+    heave_g, pitch_g, note = force_gains(vessel, comps, c.speed_kn)
+    if note:
+        approximations.append(note)
+    force_out = np.stack([comps.series(heave_g), comps.series(pitch_g)], axis=1)
+    force_mid = np.stack([comps.series(heave_g, t_offset=dt / 2),
+                          comps.series(pitch_g, t_offset=dt / 2)], axis=1)
+
+    a, b, c_wva, d_wva = ship_state_space(vessel.hull, vessel.wva_x)
+    ad, bd = zoh(a, b, dt)
+    sad, sbd, sc, sd = discretise_siso(SICKNESS_FILTER, dt)
+
+    def eta_at(x):
+        return comps.series(None, x=x)
+
+    return PreparedCondition(
+        condition=c, dt=float(dt), speed=speed, n_transient=n_transient, n_record=n_record,
+        ad=ad, bd=bd, c_wva=c_wva, d_wva=d_wva,
+        force_out=np.ascontiguousarray(force_out), force_mid=np.ascontiguousarray(force_mid),
+        eta_cog=comps.series(None),
+        tfoil=_foil_data(vessel.tfoil, speed, comps, eta_at),
+        flaps=_foil_data(vessel.flaps, speed, comps, eta_at),
+        sick_ad=sad, sick_bd=sbd, sick_c=sc, sick_d=sd,
+        approximations=tuple(approximations),
+    )

@@ -1,0 +1,79 @@
+"""Controllers: one PID per actuator, fed back from the WVA (seed 000 section 4, [22]).
+
+The gains of a population come as one array, ``gains[n_candidates, 7]``, columns
+``GAIN_COLUMNS``:
+
+    tf_kp [rad/(m/s^2)], tf_ki [rad/(m/s)], tf_kd [rad/(m/s^3)]   T-foil PID
+    fl_kp, fl_ki, fl_kd (same units)                                flaps PID
+    fl_mean [rad]                                                   flaps' mean deflection
+
+Command of each actuator (e = WVA [m/s^2], s = the foil's ``feedback_sign``, fixed from
+the physics so that positive gains oppose the acceleration at the WVA point):
+
+    u = u0 + s (Kp e + Ki int e dt + Kd de/dt filtered by 1/(Tf s + 1))
+
+u0 = 0 for the T-foil, fl_mean for the flaps (they deflect down only, 0-15 deg, so they
+work about a mean deflection). Anti-windup by back-calculation: the integrator is
+driven by (alpha - u) / Tt, alpha the position the actuator actually reached.
+Discretisation at step dt: backward Euler for the derivative filter, forward Euler for
+the integrator (a sampled controller).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+GAIN_COLUMNS = ("tf_kp_rad_per_ms2", "tf_ki_rad_per_ms", "tf_kd_rad_per_ms3",
+                "fl_kp_rad_per_ms2", "fl_ki_rad_per_ms", "fl_kd_rad_per_ms3", "fl_mean_rad")
+N_GAINS = len(GAIN_COLUMNS)
+
+
+@dataclass(frozen=True)
+class PIDStructure:
+    """derivative_filter_s: Tf [s] of the derivative filter; tracking_time_s: Tt [s] of
+    the anti-windup back-calculation. Defaults: Tf = 0.1 s (a decade above the 1-2 rad/s
+    motion band), Tt = 1 s (of the order of the integral action's time scale)."""
+
+    derivative_filter_s: float = 0.1
+    tracking_time_s: float = 1.0
+
+    def __post_init__(self):
+        for name in ("derivative_filter_s", "tracking_time_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"PIDStructure.{name} must be a positive number of seconds, got {v!r}")
+
+
+def validate_gains(gains):
+    """Return ``gains`` as a C-contiguous float64 array (n_candidates, 7), or raise
+    ``ValueError`` naming the problem (shape, NaN/inf with the column name)."""
+    try:
+        g = np.array(gains, dtype=float, copy=True)
+    except (TypeError, ValueError):
+        raise ValueError("gains must be a numeric array of shape (n_candidates, 7)") from None
+    if g.ndim == 1 and g.shape[0] == N_GAINS:
+        g = g[None, :]
+    if g.ndim != 2 or g.shape[1] != N_GAINS:
+        raise ValueError(f"gains must have shape (n_candidates, {N_GAINS}) with columns "
+                         f"{GAIN_COLUMNS}; got shape {g.shape}")
+    if g.shape[0] == 0:
+        raise ValueError("gains: empty population (n_candidates = 0)")
+    bad = ~np.isfinite(g)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise ValueError(f"gains[{row}, {col}] ({GAIN_COLUMNS[col]}) is {g[row, col]}: "
+                         f"gains must be finite")
+    return np.ascontiguousarray(g)
+
+
+def pid_transfer_function(kp, ki, kd, derivative_filter_s):
+    """Continuous PID with derivative filter, C(s) = Kp + Ki/s + Kd s/(Tf s + 1), as
+    (num, den) coefficient lists in descending powers of s."""
+    tf = derivative_filter_s
+    # (Kp s (Tf s + 1) + Ki (Tf s + 1) + Kd s^2) / (s (Tf s + 1))
+    num = [kp * tf + kd, kp + ki * tf, ki]
+    den = [tf, 1.0, 0.0]
+    return num, den

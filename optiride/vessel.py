@@ -1,0 +1,427 @@
+"""The vessel as data: hull coefficients, waves-to-forces models, actuators, WVA point.
+
+Everything here is an immutable value. A variant is a new object
+(``vessel.with_hull(b33=...)``, ``vessel.without_actuators()``). Units, inside:
+tonnes, kN, metres, seconds, radians (kN / t = m/s^2).
+
+``default_vessel()`` is the seed paper's 110 m fast ferry (Esteban et al. 2005, seed
+000) with the calibration stored in ``data/calibration.json`` applied;
+``load_vessel(path)`` reads a user's vessel from TOML or JSON with the same layout as
+``data/ferry110.toml`` and names the field when the file is wrong.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+try:  # Python 3.11+
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+DATA_DIR = Path(__file__).parent / "data"
+DEFAULT_VESSEL_FILE = DATA_DIR / "ferry110.toml"
+DEFAULT_CALIBRATION_FILE = DATA_DIR / "calibration.json"
+
+
+@dataclass(frozen=True)
+class TransferFunction:
+    """A SISO rational transfer function in s, coefficients in descending powers.
+
+    ``unit`` is the unit of output per unit of input (for example ``"kN/m"``).
+    """
+
+    num: tuple
+    den: tuple
+    unit: str = ""
+    source: str = ""
+
+    def __post_init__(self):
+        num = tuple(float(c) for c in self.num)
+        den = tuple(float(c) for c in self.den)
+        if not num or not den or den[0] == 0.0:
+            raise ValueError(f"transfer function ({self.source or 'unnamed'}): empty "
+                             f"numerator or denominator, or zero leading denominator")
+        if len(num) > len(den):
+            raise ValueError(f"transfer function ({self.source or 'unnamed'}) is improper: "
+                             f"numerator degree {len(num) - 1} > denominator degree {len(den) - 1}")
+        if not all(math.isfinite(c) for c in num + den):
+            raise ValueError(f"transfer function ({self.source or 'unnamed'}) has a "
+                             f"non-finite coefficient")
+        object.__setattr__(self, "num", num)
+        object.__setattr__(self, "den", den)
+
+    def __call__(self, s):
+        """Evaluate at complex frequency ``s`` (array-like) [rad/s for s = j omega]."""
+        s = np.asarray(s, dtype=complex)
+        return np.polyval(self.num, s) / np.polyval(self.den, s)
+
+    def poles(self):
+        return np.roots(self.den)
+
+    def to_control(self):
+        """The same transfer function as a ``control.TransferFunction``."""
+        import control
+
+        return control.tf(list(self.num), list(self.den))
+
+
+@dataclass(frozen=True)
+class Hull:
+    """Heave-pitch coefficients of eqs 1-2 (and the state-space form eq. 8).
+
+    m33 [t], m55 [t m^2], a33 [t], a55 [t m^2], a35/a53 [t m], b33 [kN s/m],
+    b55 [kN m s/rad], b35/b53 [kN s], c33 [kN/m], c55 [kN m/rad], c35/c53 [kN],
+    xc [m]: c.o.g. to pitch-rotation centre. ``damping_scale`` multiplies every b_ij
+    (calibrated: MODEL_REFERENCE section 3).
+    """
+
+    m33: float
+    m55: float
+    c33: float
+    c55: float
+    c35: float
+    c53: float
+    a33: float
+    a55: float
+    a35: float
+    a53: float
+    b33: float
+    b55: float
+    b35: float
+    b53: float
+    xc: float = 0.0
+    damping_scale: float = 1.0
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+                raise ValueError(f"hull.{f.name} must be a finite number, got {v!r}")
+            object.__setattr__(self, f.name, float(v))
+        for name in ("m33", "m55", "damping_scale"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"hull.{name} must be > 0, got {getattr(self, name)!r}")
+        if np.linalg.det(self.inertia_matrix()) <= 0.0:
+            raise ValueError("hull: the inertia matrix [[m33+a33, a35-m33 xc], "
+                             "[a53-m33 xc, m55+a55]] must be positive definite")
+
+    def inertia_matrix(self):
+        """2x2 inertia matrix of eq. 8 [[t, t m], [t m, t m^2]]."""
+        return np.array([[self.m33 + self.a33, self.a35 - self.m33 * self.xc],
+                         [self.a53 - self.m33 * self.xc, self.m55 + self.a55]])
+
+    def damping_matrix(self):
+        """2x2 damping matrix, scaled by ``damping_scale``."""
+        return self.damping_scale * np.array([[self.b33, self.b35], [self.b53, self.b55]])
+
+    def stiffness_matrix(self):
+        return np.array([[self.c33, self.c35], [self.c53, self.c55]])
+
+    def natural_frequencies(self):
+        """Undamped natural frequencies [rad/s] of the coupled heave-pitch system."""
+        w2 = np.linalg.eigvals(np.linalg.solve(self.inertia_matrix(), self.stiffness_matrix()))
+        return np.sort(np.sqrt(np.real(w2)))
+
+
+@dataclass(frozen=True)
+class ForceModel:
+    """Waves-to-forces transfer functions at one speed, per metre of wave amplitude,
+    in the encounter frequency: heave force [kN/m] and pitch moment [kN m/m]."""
+
+    speed_kn: float
+    heave: TransferFunction
+    pitch: TransferFunction
+    source: str = ""
+
+
+@dataclass(frozen=True)
+class Foil:
+    """A submerged control surface (eqs 15-17).
+
+    area [m^2] (total), cl_alpha [1/rad], x [m] ahead of the c.o.g. (negative aft),
+    depth [m] below the still waterline, angle_min/angle_max [rad], rate_max [rad/s],
+    flow_terms: whether eq. 17's incidence terms (-x5 - atan(v/U)) apply,
+    feedback_sign: +1 or -1, the sign of the PID output that opposes a positive WVA,
+    lift_scale: calibrated multiplier on the lift effectiveness (1 = as given),
+    cpmin0/1/2: -Cp,min(alpha) = cpmin0 + cpmin1 |alpha_deg| + cpmin2 alpha_deg^2.
+    """
+
+    name: str
+    area: float
+    cl_alpha: float
+    x: float
+    depth: float
+    angle_min: float
+    angle_max: float
+    rate_max: float
+    flow_terms: bool
+    feedback_sign: float
+    lift_scale: float = 1.0
+    cpmin0: float = 0.41
+    cpmin1: float = 0.16
+    cpmin2: float = 0.035
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            if f.name in ("name", "flow_terms"):
+                continue
+            v = getattr(self, f.name)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not math.isfinite(v):
+                raise ValueError(f"{self.name}.{f.name} must be a finite number, got {v!r}")
+            object.__setattr__(self, f.name, float(v))
+        for name in ("area", "cl_alpha", "rate_max", "lift_scale"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"{self.name}.{name} must be > 0, got {getattr(self, name)!r}")
+        if self.depth < 0.0:
+            raise ValueError(f"{self.name}.depth must be >= 0 m, got {self.depth!r}")
+        if not self.angle_min < self.angle_max:
+            raise ValueError(f"{self.name}: angle_min must be < angle_max")
+        if self.feedback_sign not in (-1.0, 1.0):
+            raise ValueError(f"{self.name}.feedback_sign must be +1 or -1, got {self.feedback_sign!r}")
+
+    @property
+    def lift_effectiveness(self):
+        """A * C_L_alpha * lift_scale [m^2/rad]."""
+        return self.area * self.cl_alpha * self.lift_scale
+
+
+@dataclass(frozen=True)
+class Vessel:
+    """A ship for ride-control studies.
+
+    hull: heave-pitch coefficients; forces: waves-to-forces models (one per speed for
+    which they are known); wva_x [m]: the WVA point ahead of the c.o.g.; tfoil, flaps:
+    the actuators (``None`` for a ship without them); sources: field -> where its value
+    comes from; calibration: the provenance of calibrated values.
+    """
+
+    name: str
+    hull: Hull
+    forces: tuple
+    wva_x: float
+    tfoil: Foil | None
+    flaps: Foil | None
+    sources: Mapping[str, str] = field(default_factory=dict)
+    calibration: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not self.forces:
+            raise ValueError("vessel.forces: at least one waves-to-forces model is needed")
+        speeds = [f.speed_kn for f in self.forces]
+        if len(set(speeds)) != len(speeds):
+            raise ValueError(f"vessel.forces: duplicate speeds {speeds}")
+        if not math.isfinite(self.wva_x):
+            raise ValueError(f"vessel.wva.x must be finite, got {self.wva_x!r}")
+
+    def without_actuators(self):
+        """The bare hull: no T-foil, no flaps (the paper's 'ship alone')."""
+        return dataclasses.replace(self, tfoil=None, flaps=None)
+
+    def with_hull(self, **changes):
+        return dataclasses.replace(self, hull=dataclasses.replace(self.hull, **changes))
+
+    def with_tfoil(self, **changes):
+        return dataclasses.replace(self, tfoil=dataclasses.replace(self.tfoil, **changes))
+
+    def force_model(self, speed_kn):
+        """(ForceModel, exact): the model printed for this speed, or the nearest speed's
+        (``exact=False``: the caller must remap it and flag the approximation)."""
+        for fm in self.forces:
+            if abs(fm.speed_kn - speed_kn) < 1e-9:
+                return fm, True
+        nearest = min(self.forces, key=lambda fm: abs(fm.speed_kn - speed_kn))
+        return nearest, False
+
+    def describe(self):
+        """A JSON-ready record of every parameter, its unit and its source."""
+        def foil(f):
+            return None if f is None else dataclasses.asdict(f)
+        return {
+            "name": self.name,
+            "hull": dataclasses.asdict(self.hull),
+            "hull_units": HULL_UNITS,
+            "forces": [{"speed_kn": fm.speed_kn, "heave_num": fm.heave.num,
+                        "heave_den": fm.heave.den, "pitch_num": fm.pitch.num,
+                        "pitch_den": fm.pitch.den, "source": fm.source}
+                       for fm in self.forces],
+            "wva_x_m": self.wva_x,
+            "tfoil": foil(self.tfoil),
+            "flaps": foil(self.flaps),
+            "foil_units": FOIL_UNITS,
+            "sources": dict(self.sources),
+            "calibration": dict(self.calibration),
+        }
+
+
+HULL_UNITS = {"m33": "t", "m55": "t m^2", "c33": "kN/m", "c55": "kN m/rad", "c35": "kN/rad",
+              "c53": "kN", "a33": "t", "a55": "t m^2", "a35": "t m", "a53": "t m",
+              "b33": "kN s/m", "b55": "kN m s/rad", "b35": "kN s", "b53": "kN s", "xc": "m",
+              "damping_scale": "-"}
+FOIL_UNITS = {"area": "m^2", "cl_alpha": "1/rad", "x": "m", "depth": "m", "angle_min": "rad",
+              "angle_max": "rad", "rate_max": "rad/s", "lift_scale": "-", "feedback_sign": "-",
+              "cpmin0": "-", "cpmin1": "1/deg", "cpmin2": "1/deg^2"}
+
+_HULL_REQUIRED = ("m33", "m55", "c33", "c55", "c35", "c53", "a33", "a55", "a35", "a53",
+                  "b33", "b55", "b35", "b53")
+_FOIL_REQUIRED = ("area", "cl_alpha", "x", "depth", "angle_min_deg", "angle_max_deg",
+                  "rate_max_deg_s")
+
+
+def _number(table, key, where):
+    if key not in table:
+        raise ValueError(f"{where}: missing field '{key}'")
+    v = table[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ValueError(f"{where}.{key} must be a number, got {v!r}")
+    if not math.isfinite(v):
+        raise ValueError(f"{where}.{key} must be finite, got {v!r}")
+    return float(v)
+
+
+def _coeffs(table, key, where):
+    if key not in table:
+        raise ValueError(f"{where}: missing field '{key}'")
+    v = table[key]
+    if not isinstance(v, list) or not v:
+        raise ValueError(f"{where}.{key} must be a non-empty list of numbers, got {v!r}")
+    for i, c in enumerate(v):
+        if isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c):
+            raise ValueError(f"{where}.{key}[{i}] must be a finite number, got {c!r}")
+    return tuple(float(c) for c in v)
+
+
+def _foil_from_table(table, name):
+    where = name
+    if not isinstance(table, dict):
+        raise ValueError(f"{where} must be a table, got {table!r}")
+    vals = {k: _number(table, k, where) for k in _FOIL_REQUIRED}
+    flow = table.get("flow_terms", name == "tfoil")
+    if not isinstance(flow, bool):
+        raise ValueError(f"{where}.flow_terms must be true or false, got {flow!r}")
+    extra = {k: _number(table, k, where) for k in ("feedback_sign", "lift_scale", "cpmin0",
+                                                    "cpmin1", "cpmin2") if k in table}
+    extra.setdefault("feedback_sign", -1.0 if name == "tfoil" else 1.0)
+    return Foil(name=name, area=vals["area"], cl_alpha=vals["cl_alpha"], x=vals["x"],
+                depth=vals["depth"], angle_min=math.radians(vals["angle_min_deg"]),
+                angle_max=math.radians(vals["angle_max_deg"]),
+                rate_max=math.radians(vals["rate_max_deg_s"]), flow_terms=flow, **extra)
+
+
+def vessel_from_dict(data, origin="vessel"):
+    """Build a :class:`Vessel` from the plain layout of ``data/ferry110.toml``.
+
+    Raises ``ValueError`` naming the offending field.
+    """
+    if not isinstance(data, dict):
+        raise ValueError(f"{origin}: the top level must be a table")
+    try:
+        hull_t = data["hull"]
+    except KeyError:
+        raise ValueError(f"{origin}: missing table 'hull'") from None
+    if not isinstance(hull_t, dict):
+        raise ValueError(f"{origin}: 'hull' must be a table")
+    hull_vals = {k: _number(hull_t, k, "hull") for k in _HULL_REQUIRED}
+    for k in ("xc", "damping_scale"):
+        if k in hull_t:
+            hull_vals[k] = _number(hull_t, k, "hull")
+    unknown = set(hull_t) - set(_HULL_REQUIRED) - {"xc", "damping_scale"}
+    if unknown:
+        raise ValueError(f"hull: unknown field(s) {sorted(unknown)}")
+    hull = Hull(**hull_vals)
+
+    wva = data.get("wva", {"x": 40.0})
+    if not isinstance(wva, dict):
+        raise ValueError("wva must be a table with field 'x'")
+    wva_x = _number(wva, "x", "wva")
+
+    forces_t = data.get("forces")
+    if not isinstance(forces_t, list) or not forces_t:
+        raise ValueError(f"{origin}: missing or empty 'forces' (a list of waves-to-forces models)")
+    forces = []
+    for i, ft in enumerate(forces_t):
+        where = f"forces[{i}]"
+        if not isinstance(ft, dict):
+            raise ValueError(f"{where} must be a table")
+        speed = _number(ft, "speed_kn", where)
+        if speed <= 0:
+            raise ValueError(f"{where}.speed_kn must be > 0, got {speed}")
+        src = str(ft.get("source", origin))
+        heave = TransferFunction(_coeffs(ft, "heave_num", where), _coeffs(ft, "heave_den", where),
+                                 "kN/m", f"{where} heave ({src})")
+        pitch = TransferFunction(_coeffs(ft, "pitch_num", where), _coeffs(ft, "pitch_den", where),
+                                 "kN m/m", f"{where} pitch ({src})")
+        for tf, lab in ((heave, "heave"), (pitch, "pitch")):
+            if np.any(np.real(tf.poles()) >= 0):
+                raise ValueError(f"{where}.{lab}_den has poles with non-negative real part: "
+                                 f"the force model must be stable")
+        forces.append(ForceModel(speed, heave, pitch, src))
+
+    foils = {}
+    for name in ("tfoil", "flaps"):
+        foils[name] = _foil_from_table(data[name], name) if name in data else None
+    return Vessel(name=str(data.get("name", origin)), hull=hull, forces=tuple(forces),
+                  wva_x=wva_x, tfoil=foils["tfoil"], flaps=foils["flaps"],
+                  sources=dict(data.get("sources", {})) if isinstance(data.get("sources", {}), dict) else {},
+                  calibration={})
+
+
+def load_vessel(path, calibration=None):
+    """Read a vessel from a TOML or JSON file (layout of ``data/ferry110.toml``).
+
+    ``calibration``: optional path of a calibration JSON (see ``optiride.calibrate``)
+    whose ``damping_scale`` and ``tfoil_lift_scale`` are applied.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"vessel file {path}: no such file")
+    text = path.read_bytes()
+    try:
+        if path.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            data = tomllib.loads(text.decode("utf-8"))
+    except (ValueError, UnicodeDecodeError) as exc:  # TOMLDecodeError and JSONDecodeError are ValueErrors
+        raise ValueError(f"vessel file {path}: cannot parse: {exc}") from None
+    vessel = vessel_from_dict(data, origin=str(path))
+    if calibration is not None:
+        vessel = apply_calibration(vessel, read_calibration(calibration))
+    return vessel
+
+
+def read_calibration(path):
+    path = Path(path)
+    try:
+        cal = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"calibration file {path}: {exc}") from None
+    for k in ("damping_scale", "tfoil_lift_scale"):
+        v = cal.get(k)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            raise ValueError(f"calibration file {path}: '{k}' must be a positive number, got {v!r}")
+    return cal
+
+
+def apply_calibration(vessel, cal):
+    """Apply a calibration record (``damping_scale``, ``tfoil_lift_scale``)."""
+    v = vessel.with_hull(damping_scale=float(cal["damping_scale"]))
+    if v.tfoil is not None:
+        v = v.with_tfoil(lift_scale=float(cal["tfoil_lift_scale"]))
+    return dataclasses.replace(v, calibration=dict(cal))
+
+
+def default_vessel(calibrated=True):
+    """The seed paper's 110 m fast ferry; calibrated (``data/calibration.json``) unless
+    ``calibrated=False``."""
+    v = load_vessel(DEFAULT_VESSEL_FILE)
+    v = dataclasses.replace(v, name="IZAR 110 m fast ferry (Esteban et al. 2005)")
+    if calibrated and DEFAULT_CALIBRATION_FILE.is_file():
+        v = apply_calibration(v, read_calibration(DEFAULT_CALIBRATION_FILE))
+    return v
