@@ -1,0 +1,185 @@
+"""Metrics -> objectives and constraints: what "good ride control" means here.
+
+Input is the batch simulator's output (``optiride.simulate``): ``metrics[name]`` a float
+array of shape **(n_candidates, n_conditions)** and ``diverged`` a bool array of the same
+shape. Output is pymoo's layout: ``F`` of shape (n_candidates, 3), all minimised, and
+``G`` of shape (n_candidates, 3), feasible where every ``G <= 0``.
+
+Objectives (all minimised)
+--------------------------
+1. **Sea sickness** ``msi_pct`` [%]: the motion sickness incidence at the WVA point
+   (O'Hanlon & McCauley in Lloyd's form, ``optiride.comfort``). Variant ``"msdv"``:
+   the ISO 2631-1 motion sickness dose value ``msdv_ms15`` [m/s^1.5] instead.
+2. **Cavitation proxy** ``cavitation_frac`` [-]: the fraction of time a foil cavitates.
+   The simulator flags cavitation when the cavitation number at the foil's instantaneous
+   depth h, sigma = (p_atm + rho g h - p_v) / (0.5 rho U^2), falls below the section's
+   -Cp,min at its effective angle of attack (see ``optiride.actuators``). The two foils
+   are combined per condition by ``cavitation_combine``: ``"max"`` (default: the worse
+   foil, since either one cavitating erodes it) or ``"mean"``. Variant ``"smooth"``: the
+   time mean of a logistic of (-Cp,min - sigma), ``p_cavitation_smooth`` [-], which
+   varies continuously with the gains and gives the search a slope where the fraction
+   is flat at 0.
+3. **Control effort** ``effort_frac`` [-]: the mean over the fitted actuators of
+   RMS angular rate / rate limit (``p_rate_rms_rad_s / vessel.<foil>.rate_max``). 0 is
+   a held actuator, 1 an actuator slewing at its limit all the time. It measures the
+   hydraulic power and wear of the actuation system, the paper's "mechanical effort".
+
+Constraints (feasible when <= 0)
+--------------------------------
+1. ``diverged_frac - 0`` : fraction of conditions whose run diverged (any is infeasible).
+2. ``amp_limit_frac - max_amp_limit_frac`` : worst actuator's fraction of time at its
+   amplitude limit, at most the user bound.
+3. ``rate_limit_frac - max_rate_limit_frac`` : the same for the rate limit.
+
+Aggregation over conditions
+---------------------------
+Conditions come in groups (one group per sea state and speed, one column per wave
+realisation). Every quantity is first averaged over the realisations of its group
+(they sample the same sea), then aggregated over groups by ``aggregation``:
+``"mean"`` (the expected value over the operating profile, equal weights) or
+``"worst"`` (the maximum: a design for the worst condition). Constraints use the same
+aggregation, except divergence, which is always the worst case.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Objective names with units, in the order of the columns of F.
+OBJECTIVE_NAMES = ("sickness", "cavitation_frac", "effort_frac")
+#: Constraint names, in the order of the columns of G.
+CONSTRAINT_NAMES = ("diverged_frac", "amp_limit_frac_excess", "rate_limit_frac_excess")
+
+ACTUATORS = ("tf", "fl")
+
+_CHOICES = {
+    "sickness": ("msi", "msdv"),
+    "cavitation": ("fraction", "smooth"),
+    "cavitation_combine": ("max", "mean"),
+    "aggregation": ("mean", "worst"),
+}
+
+
+@dataclass(frozen=True)
+class ObjectiveSettings:
+    """How metrics become objectives.
+
+    sickness: ``"msi"`` [%] or ``"msdv"`` [m/s^1.5];
+    cavitation: ``"fraction"`` (time fraction cavitating) or ``"smooth"`` (logistic);
+    cavitation_combine: ``"max"`` or ``"mean"`` over the two foils;
+    aggregation: ``"mean"`` or ``"worst"`` over condition groups;
+    max_amp_limit_frac, max_rate_limit_frac [-]: allowed fraction of time an actuator
+    spends at its amplitude / rate limit, in [0, 1].
+    """
+
+    sickness: str = "msi"
+    cavitation: str = "fraction"
+    cavitation_combine: str = "max"
+    aggregation: str = "mean"
+    max_amp_limit_frac: float = 0.2
+    max_rate_limit_frac: float = 0.2
+
+    def __post_init__(self):
+        for name, allowed in _CHOICES.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"objective setting {name}={getattr(self, name)!r}: "
+                                 f"choose one of {', '.join(allowed)}")
+        for name in ("max_amp_limit_frac", "max_rate_limit_frac"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or not 0.0 <= v <= 1.0:
+                raise ValueError(f"objective setting {name}={v!r}: must be a fraction in [0, 1]")
+            object.__setattr__(self, name, float(v))
+
+    def to_dict(self):
+        return dataclasses.asdict(self)
+
+    def objective_columns(self):
+        """Column names of F with units, for tables and plots."""
+        first = "obj_msi_pct" if self.sickness == "msi" else "obj_msdv_ms15"
+        return (first, "obj_cavitation_frac", "obj_effort_frac")
+
+
+def aggregate(values, groups, how):
+    """Aggregate per-condition values over conditions.
+
+    values: (n_candidates, n_conditions); groups: int array (n_conditions,), the group
+    (sea state and speed) of each condition; how: ``"mean"`` or ``"worst"``.
+    Returns (n_candidates,): mean over realisations within a group, then mean or max
+    over groups.
+    """
+    values = np.asarray(values, dtype=float)
+    groups = np.asarray(groups)
+    per_group = np.stack([values[:, groups == g].mean(axis=1) for g in np.unique(groups)],
+                         axis=1)
+    if how == "mean":
+        return per_group.mean(axis=1)
+    if how == "worst":
+        return per_group.max(axis=1)
+    raise ValueError(f"aggregation {how!r}: choose mean or worst")
+
+
+def actuators_fitted(vessel):
+    """Metric prefixes of the actuators the vessel carries: subset of ("tf", "fl")."""
+    return tuple(p for p, foil in (("tf", vessel.tfoil), ("fl", vessel.flaps))
+                 if foil is not None)
+
+
+def per_condition(metrics, vessel, settings):
+    """Per-condition objective and limit quantities, each (n_candidates, n_conditions).
+
+    Returns a dict with keys ``sickness``, ``cavitation``, ``effort``, ``amp_limit``,
+    ``rate_limit`` (see the module docstring for definitions and units).
+    """
+    prefixes = actuators_fitted(vessel)
+    sick_key = "msi_pct" if settings.sickness == "msi" else "msdv_ms15"
+    shape = np.shape(metrics[sick_key])
+    out = {"sickness": np.asarray(metrics[sick_key], dtype=float)}
+    if not prefixes:  # a bare hull: no actuator, no cavitation, no effort, no limits
+        for k in ("cavitation", "effort", "amp_limit", "rate_limit"):
+            out[k] = np.zeros(shape)
+        return out
+    cav_key = "frac_cavitating" if settings.cavitation == "fraction" else "cavitation_smooth"
+    cav = np.stack([metrics[f"{p}_{cav_key}"] for p in prefixes])
+    out["cavitation"] = cav.max(axis=0) if settings.cavitation_combine == "max" else cav.mean(axis=0)
+    foils = {"tf": vessel.tfoil, "fl": vessel.flaps}
+    rate = np.stack([np.asarray(metrics[f"{p}_rate_rms_rad_s"]) / foils[p].rate_max
+                     for p in prefixes])
+    out["effort"] = rate.mean(axis=0)
+    out["amp_limit"] = np.stack([metrics[f"{p}_frac_amp_limit"] for p in prefixes]).max(axis=0)
+    out["rate_limit"] = np.stack([metrics[f"{p}_frac_rate_limit"] for p in prefixes]).max(axis=0)
+    return out
+
+
+def evaluate(metrics, diverged, vessel, settings, groups):
+    """Objectives and constraints for a population.
+
+    metrics: dict name -> (n_candidates, n_conditions); diverged: bool (n_candidates,
+    n_conditions); vessel: the simulated ``Vessel`` (for the rate limits and which
+    actuators exist); settings: ``ObjectiveSettings``; groups: (n_conditions,) int.
+    Returns (F, G): float arrays (n_candidates, 3) each, finite.
+    """
+    q = per_condition(metrics, vessel, settings)
+    how = settings.aggregation
+    F = np.column_stack([aggregate(q["sickness"], groups, how),
+                         aggregate(q["cavitation"], groups, how),
+                         aggregate(q["effort"], groups, how)])
+    div = np.asarray(diverged, dtype=float)
+    G = np.column_stack([div.mean(axis=1) if div.size else np.zeros(len(F)),
+                         aggregate(q["amp_limit"], groups, how) - settings.max_amp_limit_frac,
+                         aggregate(q["rate_limit"], groups, how) - settings.max_rate_limit_frac])
+    # A diverged run has no meaningful objective; the simulator reports finite
+    # placeholders, the constraint marks it infeasible.
+    F = np.nan_to_num(F, nan=1e9, posinf=1e9, neginf=-1e9)
+    G = np.nan_to_num(G, nan=1e9, posinf=1e9, neginf=-1e9)
+    return F, G
+
+
+def aggregate_metrics(metrics, names, groups, how):
+    """Every diagnostic metric aggregated like the objectives: (n_candidates, len(names))."""
+    cols = [aggregate(metrics[n], groups, how) for n in names]
+    return np.nan_to_num(np.column_stack(cols), nan=0.0, posinf=1e9, neginf=-1e9)

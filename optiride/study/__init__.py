@@ -1,0 +1,17 @@
+"""The optimisation study: run (with checkpoints and resume), inspect, export.
+
+    from problems import make_problem
+    from optiride import study
+    summary = study.start("runs/a", make_problem("paper"), pop_size=40, n_gen=50)
+    study.resume("runs/a", n_gen=100)          # extend it to 100 generations
+    study.inspect("runs/a")                    # table + plots in runs/a/plots
+    study.export("runs/a", pick="knee")        # gains and controller to implement
+
+Modules: ``run`` (the ask/tell loop), ``checkpoint`` (atomic files, the pickled state),
+``results`` (front, history, provenance), ``inspect`` (summary and plots), ``plots``
+(matplotlib figures), ``export`` (picking a solution, its controller).
+"""
+
+from .run import ALGORITHMS, RunSummary, make_algorithm, resume, start
+
+__all__ = ["ALGORITHMS", "RunSummary", "make_algorithm", "resume", "start"]

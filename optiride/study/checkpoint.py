@@ -1,0 +1,102 @@
+"""Atomic files and the run checkpoint.
+
+Every output file is written atomically: to a temporary file in the same folder,
+flushed and fsync'ed, then ``os.replace``d over the target (and the folder fsync'ed),
+so a reader or a crash sees either the old file or the new one, never half of one.
+
+The checkpoint (``checkpoint.pkl``) is a pickle of a dict (pymoo 0.6.2 seeds a
+private ``numpy.random.Generator`` per algorithm in ``setup`` -- ``algorithm.random_state``
+-- and never the global generator, so pickling the algorithm captures every random
+state; ``tests/test_study_resume.py`` checks both facts):
+
+    format       int, CHECKPOINT_FORMAT
+    config       the problem's JSON-ready config (checked on resume)
+    algorithm    the pymoo algorithm object after its last completed generation
+                 (it holds its population and its numpy Generator state)
+    history      list of per-generation dicts (history.csv rows)
+    n_gen        generations completed
+    elapsed_s    wall-clock time spent over all sessions [s]
+    budget       {"n_gen": int | None, "time_s": float | None} of the last session
+    approximations  list of str from the simulator
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import tempfile
+from pathlib import Path
+
+CHECKPOINT_FORMAT = 1
+CHECKPOINT_FILE = "checkpoint.pkl"
+
+
+def _fsync_dir(folder):
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # pragma: no cover - platforms without directory fds
+        return
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def atomic_write_bytes(path, data):
+    """Write ``data`` (bytes) to ``path`` atomically (temp file, fsync, os.replace)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    _fsync_dir(path.parent)
+
+
+def atomic_write_text(path, text):
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_json(path, data):
+    atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n")
+
+
+def snapshot(algorithm, config, history, n_gen, elapsed_s, budget, approximations):
+    """The checkpoint as bytes, taken in memory after every generation (cheap: the
+    problem pickles without its simulator)."""
+    state = {"format": CHECKPOINT_FORMAT, "config": config, "algorithm": algorithm,
+             "history": list(history), "n_gen": n_gen,
+             "elapsed_s": float(elapsed_s), "budget": dict(budget),
+             "approximations": list(approximations)}
+    return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def write_checkpoint(folder, data):
+    """Write snapshot bytes to ``folder/checkpoint.pkl`` atomically."""
+    atomic_write_bytes(Path(folder) / CHECKPOINT_FILE, data)
+
+
+def read_checkpoint(folder):
+    """Load ``folder/checkpoint.pkl``; ``ValueError`` if missing or not a checkpoint.
+    """
+    path = Path(folder) / CHECKPOINT_FILE
+    if not path.is_file():
+        raise ValueError(f"{folder}: no {CHECKPOINT_FILE} (not a run folder, or the run "
+                         f"stopped before its first generation)")
+    try:
+        with open(path, "rb") as fh:
+            state = pickle.load(fh)
+    except Exception as exc:  # unpickling can raise nearly anything on a foreign file
+        raise ValueError(f"{path}: unreadable checkpoint ({type(exc).__name__}: {exc})") from None
+    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
+        raise ValueError(f"{path}: not an optiride checkpoint of format {CHECKPOINT_FORMAT}")
+    return state

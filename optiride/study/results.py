@@ -1,0 +1,203 @@
+"""What a run leaves behind: the front, the per-generation history, the provenance.
+
+Output folder layout (every file written atomically, ``optiride.study.checkpoint``):
+
+    run.json        configuration, seed, versions, git revision, vessel parameters and
+                    sources, simulator approximations, timestamps, status
+    front.csv       one row per non-dominated solution of the last completed generation:
+                    gains, objectives, constraints, every aggregated diagnostic metric
+    history.csv     one row per generation (HISTORY_COLUMNS)
+    checkpoint.pkl  the resumable state
+    run.log         the progress lines and events
+    plots/          written by ``inspect``
+
+Floats are written with ``repr`` (17 significant digits): reading a CSV back gives the
+same float64 bits, so fronts from two runs can be compared exactly.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as _dt
+import io
+import math
+import platform
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from .checkpoint import atomic_write_json, atomic_write_text
+
+RUN_FILE = "run.json"
+FRONT_FILE = "front.csv"
+HISTORY_FILE = "history.csv"
+LOG_FILE = "run.log"
+
+HISTORY_COLUMNS = ("generation", "n_eval", "n_front", "n_feasible", "best_sickness",
+                   "best_cavitation_frac", "best_effort_frac", "hypervolume", "elapsed_s")
+
+
+def now_iso():
+    """UTC time stamp, ISO 8601 with seconds."""
+    return _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+
+
+def hypervolume(F, reference):
+    """Hypervolume of objective vectors F (n, 3) normalised by ``reference`` (3,) [the
+    objectives' units]: F / reference against the point (1, 1, 1). Points not strictly
+    better than the reference in every objective contribute nothing. Returns [-] in
+    [0, 1]."""
+    from pymoo.indicators.hv import HV
+
+    F = np.asarray(F, dtype=float).reshape(-1, 3) / np.asarray(reference, dtype=float)
+    F = F[np.all(F < 1.0, axis=1)]
+    if len(F) == 0:
+        return 0.0
+    return float(HV(ref_point=np.ones(3))(F))
+
+
+def front_of(algorithm):
+    """The current optimum of a pymoo algorithm as arrays (X, F, G, M, feasible), sorted
+    by the first objective then the others (deterministic). Feasible non-dominated
+    solutions, or the least infeasible one if none is feasible (pymoo's ``opt``)."""
+    opt = algorithm.opt
+    if opt is None or len(opt) == 0:
+        empty = np.zeros((0, 3))
+        return np.zeros((0, 7)), empty, empty, np.zeros((0, 0)), np.zeros(0, bool)
+    X, F, G, M, feas = opt.get("X", "F", "G", "M", "FEAS")
+    order = np.lexsort(F.T[::-1])
+    return X[order], F[order], G[order], M[order], np.asarray(feas, bool).reshape(-1)[order]
+
+
+def front_columns(problem):
+    """Column names of front.csv for ``problem`` (units in the names)."""
+    from optiride.objectives import CONSTRAINT_NAMES
+
+    return (("solution",) + tuple(problem.gain_names) + ("fl_mean_deg",)
+            + problem.settings.objective_columns()
+            + tuple(f"g_{c}" for c in CONSTRAINT_NAMES) + ("feasible",)
+            + tuple(problem.metric_names))
+
+
+def front_rows(problem, algorithm):
+    """front.csv rows (lists of numbers) of the algorithm's current front."""
+    X, F, G, M, feas = front_of(algorithm)
+    gains = problem.space.to_gains(X) if len(X) else np.zeros((0, 7))
+    rows = []
+    for i in range(len(X)):
+        rows.append([i] + list(gains[i]) + [math.degrees(gains[i, 6])] + list(F[i])
+                    + list(G[i]) + [int(feas[i])] + list(M[i]))
+    return rows
+
+
+def history_row(problem, algorithm, generation, elapsed_s):
+    """One history.csv row (dict) after ``generation`` completed generations."""
+    _, F, _, _, feas = front_of(algorithm)
+    Ff = F[feas] if len(F) else F
+    best = Ff.min(axis=0) if len(Ff) else np.full(3, np.nan)
+    pop_feas = algorithm.pop.get("FEAS").reshape(-1)
+    return {"generation": int(generation), "n_eval": int(algorithm.evaluator.n_eval),
+            "n_front": int(len(F)), "n_feasible": int(pop_feas.sum()),
+            "best_sickness": float(best[0]) if len(Ff) else "",
+            "best_cavitation_frac": float(best[1]) if len(Ff) else "",
+            "best_effort_frac": float(best[2]) if len(Ff) else "",
+            "hypervolume": hypervolume(Ff, problem.config["hv_reference"]),
+            "elapsed_s": round(float(elapsed_s), 3)}
+
+
+def _cell(v):
+    if isinstance(v, (float, np.floating)):
+        if not math.isfinite(v):
+            raise ValueError(f"refusing to write a non-finite number ({v}) to a results table")
+        return repr(float(v))
+    return str(v)
+
+
+def csv_text(columns, rows):
+    """CSV text with a header; floats as repr; dict rows are read by column."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for row in rows:
+        values = [row[c] for c in columns] if isinstance(row, dict) else row
+        w.writerow([_cell(v) for v in values])
+    return buf.getvalue()
+
+
+def read_csv(path):
+    """(columns, rows as lists of str) of a CSV written by ``csv_text``."""
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    if not rows:
+        raise ValueError(f"{path}: empty table")
+    return rows[0], rows[1:]
+
+
+def read_front(folder):
+    """front.csv as (columns, float array (n_solutions, n_columns))."""
+    cols, rows = read_csv(Path(folder) / FRONT_FILE)
+    return cols, np.array([[float(v) for v in r] for r in rows]).reshape(len(rows), len(cols))
+
+
+def tables_text(problem, algorithm, history):
+    """{file name: CSV text} of front.csv and history.csv for the current state."""
+    return {FRONT_FILE: csv_text(front_columns(problem), front_rows(problem, algorithm)),
+            HISTORY_FILE: csv_text(HISTORY_COLUMNS, history)}
+
+
+def write_texts(folder, texts):
+    """Write {file name: text} into ``folder``, each file atomically."""
+    for name, text in texts.items():
+        atomic_write_text(Path(folder) / name, text)
+
+
+def git_revision():
+    """``git describe``-like revision of the optiride source tree, or "unknown"."""
+    here = Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                             text=True, timeout=10)
+        if rev.returncode != 0:
+            return "unknown"
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=here, capture_output=True, text=True, timeout=10)
+        return rev.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def versions():
+    """Versions of Python and of the packages that determine a result."""
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for pkg in ("optiride", "numpy", "scipy", "pymoo", "numba", "control"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def write_run_json(folder, record):
+    """Write run.json (``record``: JSON-ready dict) atomically."""
+    atomic_write_json(Path(folder) / RUN_FILE, record)
+
+
+def read_run_json(folder):
+    """run.json of a run folder; ``ValueError`` if the folder is not a run."""
+    import json
+
+    path = Path(folder) / RUN_FILE
+    if not Path(folder).is_dir():
+        raise ValueError(f"{folder}: no such folder")
+    if not path.is_file():
+        raise ValueError(f"{folder}: not a run folder (no {RUN_FILE})")
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path}: unreadable ({exc})") from None
+    if not isinstance(record, dict) or "config" not in record or "status" not in record:
+        raise ValueError(f"{path}: not an optiride run record")
+    return record

@@ -1,0 +1,300 @@
+"""The optimisation run: our own ask / evaluate / tell loop with checkpoints and resume.
+
+pymoo's ``minimize`` is not used: the loop here owns termination (by generations or by
+wall-clock time), progress, checkpoints and signals::
+
+    algorithm.setup(problem, seed=seed, termination=NoTermination())
+    while budget left:
+        pop = algorithm.ask()
+        algorithm.evaluator.eval(problem, pop, algorithm=algorithm)   # ONE simulator call
+        algorithm.tell(infills=pop)
+
+After every generation the state is pickled in memory; every ``checkpoint_every``
+generations it goes to ``checkpoint.pkl`` (atomically) with front.csv, history.csv and
+run.json, so a crash or ``kill -9`` loses at most that many generations. Ctrl-C (SIGINT)
+and SIGTERM write the state of the last completed generation and return with status
+``"interrupted"``. Resuming unpickles the algorithm (population, evaluation counter and
+random Generator included) and continues: the front after N generations is
+bit-identical whether the run was interrupted, resumed or extended on the way.
+
+Budgets: ``n_gen`` counts generations from the start of the run (resume with a larger
+``n_gen`` extends a finished run); ``time_s`` [s] is wall-clock time for this session.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+
+from .checkpoint import read_checkpoint, snapshot, write_checkpoint
+from .results import (LOG_FILE, RUN_FILE, git_revision, history_row, now_iso, read_run_json,
+                      tables_text, versions, write_run_json, write_texts)
+
+ALGORITHMS = ("nsga2", "nsga3", "smsemoa")
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSummary:
+    """What a session did: folder, status ("finished" or "interrupted"), generations
+    completed in total, evaluations, final hypervolume [-], session time [s]."""
+
+    folder: Path
+    status: str
+    n_gen: int
+    n_eval: int
+    hypervolume: float
+    session_s: float
+
+
+def make_algorithm(name, pop_size, n_obj=3):
+    """A pymoo algorithm by name: nsga2, nsga3 (Das-Dennis directions, as many as fit in
+    the population) or smsemoa; ``ValueError`` on an unknown name or pop_size < 4."""
+    if isinstance(pop_size, bool) or not isinstance(pop_size, int) or pop_size < 4:
+        raise ValueError(f"population size must be an integer >= 4, got {pop_size!r}")
+    if name == "nsga2":
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+
+        return NSGA2(pop_size=pop_size)
+    if name == "nsga3":
+        from pymoo.algorithms.moo.nsga3 import NSGA3
+        from pymoo.util.ref_dirs import get_reference_directions
+
+        p = 1
+        while math.comb(p + 1 + n_obj - 1, n_obj - 1) <= pop_size:
+            p += 1
+        ref = get_reference_directions("das-dennis", n_obj, n_partitions=p)
+        return NSGA3(ref_dirs=ref, pop_size=pop_size)
+    if name == "smsemoa":
+        from pymoo.algorithms.moo.sms import SMSEMOA
+
+        return SMSEMOA(pop_size=pop_size)
+    raise ValueError(f"unknown algorithm {name!r}: choose one of {', '.join(ALGORITHMS)}")
+
+
+class RunLog:
+    """Progress lines to a stream and to run.log (rewritten atomically per line)."""
+
+    def __init__(self, folder, stream=None):
+        self.path = Path(folder) / LOG_FILE
+        self.stream = sys.stdout if stream is None else stream
+        self.text = self.path.read_text() if self.path.is_file() else ""
+
+    def __call__(self, line):
+        from .checkpoint import atomic_write_text
+
+        if self.stream is not False:
+            print(line, file=self.stream, flush=True)
+        self.text += f"{now_iso()} {line}\n"
+        atomic_write_text(self.path, self.text)
+
+
+class _Terminate:
+    """Context: SIGTERM raises KeyboardInterrupt (like SIGINT) in the main thread."""
+
+    def __enter__(self):
+        self.old = None
+        if threading.current_thread() is threading.main_thread():
+            self.old = signal.signal(signal.SIGTERM, self._raise)
+        return self
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    def __exit__(self, *exc):
+        if self.old is not None:
+            signal.signal(signal.SIGTERM, self.old)
+        return False
+
+
+def _check_out_dir(out_dir):
+    out = Path(out_dir)
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise ValueError(f"{out}: exists and is not an empty folder; refusing to overwrite "
+                         f"(use --resume {out} to continue a run there)")
+    return out
+
+
+def start(out_dir, problem, algorithm="nsga2", pop_size=40, n_gen=None, time_s=None,
+          seed=1, checkpoint_every=5, stream=None, command=None):
+    """Start a new run of ``problem`` in the new or empty folder ``out_dir``.
+
+    algorithm: name (``ALGORITHMS``); pop_size: population; n_gen: total generations
+    and/or time_s [s] wall-clock budget (one is required); seed: the optimiser's seed
+    (the wave realisations are fixed by the problem's config); checkpoint_every: K
+    generations between checkpoints; stream: where progress goes (None: stdout, False:
+    only run.log); command: the command line, recorded. Returns a ``RunSummary``.
+    """
+    from pymoo.core.termination import NoTermination
+
+    _check_budget(n_gen, time_s)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int) \
+            or checkpoint_every < 1:
+        raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
+    algo = make_algorithm(algorithm, pop_size)
+    out = _check_out_dir(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    algo.setup(problem, seed=seed, termination=NoTermination())
+    record = {
+        "status": "running", "problem": problem.config["problem"], "config": problem.config,
+        "algorithm": {"name": algorithm, "pop_size": pop_size, "seed": seed},
+        "budget": {"n_gen": n_gen, "time_s": time_s}, "checkpoint_every": checkpoint_every,
+        "n_gen": 0, "n_eval": 0, "hypervolume": 0.0, "elapsed_s": 0.0,
+        "created": now_iso(), "updated": now_iso(), "finished": None,
+        "sessions": [{"started": now_iso(), "command": command, "n_jobs": problem.n_jobs}],
+        "versions": versions(), "git_revision": git_revision(),
+        "conditions": [dataclasses.asdict(c) for c in problem.conditions],
+        "approximations": [], "vessel": problem.vessel.describe(),
+        "files": {"front.csv": "non-dominated solutions", "history.csv": "per generation",
+                  "checkpoint.pkl": "resumable state", "run.log": "progress"},
+    }
+    log = RunLog(out, stream)
+    log(f"start {problem.config['problem']} with {algorithm}, pop {pop_size}, seed {seed}, "
+        f"budget {_budget_text(n_gen, time_s)}, in {out}")
+    state = {"algorithm": algo, "history": [], "n_gen": 0, "elapsed_s": 0.0,
+             "approximations": []}
+    return _loop(out, problem, state, record, n_gen, time_s, checkpoint_every, log)
+
+
+def resume(run_dir, n_gen=None, time_s=None, n_jobs=1, stream=None, command=None):
+    """Continue (or extend) the run in ``run_dir`` from its checkpoint.
+
+    n_gen: new total generation budget (default: the run's own); time_s [s]: wall-clock
+    budget for this session. ``ValueError`` if the folder is not a run, its checkpoint
+    was made by another problem, or the budget is already spent.
+    """
+    from problems import problem_from_config
+
+    folder = Path(run_dir)
+    record = read_run_json(folder)
+    state = read_checkpoint(folder)
+    if state["config"] != record["config"]:
+        raise ValueError(f"{folder}: checkpoint.pkl was made by another problem than the "
+                         f"one in {RUN_FILE}")
+    problem = problem_from_config(record["config"], n_jobs=n_jobs)
+    done = state["n_gen"]
+    if n_gen is None and time_s is None:
+        n_gen = record["budget"].get("n_gen")
+        if n_gen is None:
+            raise ValueError(f"{folder}: the run had a time budget; give --gens N or --time")
+    _check_budget(n_gen, time_s)
+    if n_gen is not None and n_gen <= done:
+        raise ValueError(f"{folder}: already at {done} generations; give a larger --gens "
+                         f"than {done} to extend it")
+    algo = state["algorithm"]
+    algo.problem = problem
+    record.update(status="running", budget={"n_gen": n_gen, "time_s": time_s},
+                  n_gen=done, updated=now_iso())
+    record["sessions"].append({"started": now_iso(), "command": command, "n_jobs": n_jobs,
+                               "from_generation": done})
+    log = RunLog(folder, stream)
+    log(f"resume at generation {done}, budget {_budget_text(n_gen, time_s)}")
+    return _loop(folder, problem, state, record, n_gen, time_s, record["checkpoint_every"], log)
+
+
+def _check_budget(n_gen, time_s):
+    if n_gen is None and time_s is None:
+        raise ValueError("give a budget: a number of generations or a wall-clock time")
+    if n_gen is not None and (isinstance(n_gen, bool) or not isinstance(n_gen, int) or n_gen < 1):
+        raise ValueError(f"generations must be an integer >= 1, got {n_gen!r}")
+    if time_s is not None and not (isinstance(time_s, (int, float)) and math.isfinite(time_s)
+                                   and time_s > 0):
+        raise ValueError(f"time budget must be a positive number of seconds, got {time_s!r}")
+
+
+def _budget_text(n_gen, time_s):
+    parts = ([f"{n_gen} generations"] if n_gen is not None else []) + \
+            ([f"{time_s:.0f} s"] if time_s is not None else [])
+    return " or ".join(parts)
+
+
+def _hms(seconds):
+    seconds = max(0, int(round(seconds)))
+    return f"{seconds // 3600:d}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
+
+
+def _loop(folder, problem, state, record, n_gen, time_s, every, log):
+    """Run generations until the budget is spent or a signal arrives; write outputs.
+
+    ``last`` always holds the complete outputs of the last completed generation (the
+    pickled state and the table texts), so an interrupt mid-generation saves exactly it.
+    """
+    algo, history = state["algorithm"], state["history"]
+    done, elapsed0 = state["n_gen"], state["elapsed_s"]
+    approx = list(state.get("approximations", []))
+    t0 = time.monotonic()
+    start_gen, last_gen_s = done, 0.0
+
+    def capture():
+        elapsed = elapsed0 + time.monotonic() - t0
+        return {"snap": snapshot(algo, problem.config, history, done, elapsed,
+                                 record["budget"], approx),
+                "tables": tables_text(problem, algo, history) if algo.is_initialized else {},
+                "n_gen": done, "n_eval": int(algo.evaluator.n_eval), "elapsed_s": elapsed,
+                "hypervolume": history[-1]["hypervolume"] if history else 0.0,
+                "approximations": list(approx)}
+
+    def save(status, last):
+        record.update(status=status, n_gen=last["n_gen"], n_eval=last["n_eval"],
+                      hypervolume=last["hypervolume"], updated=now_iso(),
+                      elapsed_s=round(last["elapsed_s"], 3),
+                      approximations=last["approximations"])
+        if status == "finished":
+            record["finished"] = now_iso()
+        write_checkpoint(folder, last["snap"])
+        write_texts(folder, last["tables"])
+        write_run_json(folder, record)
+
+    last = capture()
+    if done == 0:
+        save("running", last)
+    status = "finished"
+    try:
+        with _Terminate():
+            while n_gen is None or done < n_gen:
+                session = time.monotonic() - t0
+                if time_s is not None and done > start_gen and session + last_gen_s > time_s:
+                    break
+                g0 = time.monotonic()
+                pop = algo.ask()
+                algo.evaluator.eval(problem, pop, algorithm=algo)
+                algo.tell(infills=pop)
+                for a in getattr(problem, "last_approximations", ()):
+                    if a not in approx:
+                        approx.append(a)
+                done += 1
+                last_gen_s = time.monotonic() - g0
+                history.append(history_row(problem, algo, done, elapsed0 + time.monotonic() - t0))
+                last = capture()
+                log(_progress(history[-1], done - start_gen, time.monotonic() - t0, n_gen,
+                              time_s))
+                if done % every == 0:
+                    save("running", last)
+    except KeyboardInterrupt:
+        status = "interrupted"
+        log(f"interrupted: saving generation {last['n_gen']}; continue with --resume {folder}")
+    save(status, last)
+    if status == "finished":
+        log(f"finished at generation {last['n_gen']}: outputs in {folder}")
+    return RunSummary(Path(folder), status, last["n_gen"], last["n_eval"],
+                      last["hypervolume"], time.monotonic() - t0)
+
+
+def _progress(row, gens_this_session, session_s, n_gen, time_s):
+    eta = float("nan")
+    if n_gen is not None and gens_this_session:
+        eta = session_s / gens_this_session * (n_gen - row["generation"])
+    if time_s is not None:
+        eta = min(eta, time_s - session_s) if math.isfinite(eta) else time_s - session_s
+    best = row["best_sickness"]
+    best = f"{best:7.3f}" if best != "" else "   none"
+    return (f"gen {row['generation']:5d}  evals {row['n_eval']:7d}  front {row['n_front']:4d}"
+            f"  best sickness {best}  hv {row['hypervolume']:.5f}"
+            f"  elapsed {_hms(row['elapsed_s'])}  eta {_hms(eta) if math.isfinite(eta) else '?'}")

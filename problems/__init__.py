@@ -1,0 +1,39 @@
+"""pymoo problems for ride-control gain optimisation.
+
+``paper``: 40 kn, SSN5, head seas (the seed paper's Fig. 22 case).
+``grid``: SSN 4/5/6 x 20/30/40 kn, aggregated mean or worst case.
+
+Each is a thin, vectorised :class:`pymoo.core.problem.Problem` that calls the batch
+simulator once per generation (``problems.base``).
+"""
+
+from __future__ import annotations
+
+from types import MappingProxyType
+
+from .base import DEFAULT_BOUNDS, GAIN_NAMES, GainSpace, RideControlProblem
+from .grid import GridProblem
+from .paper import PaperProblem
+
+PROBLEMS = MappingProxyType({"paper": PaperProblem, "grid": GridProblem})
+
+
+def make_problem(name, **settings):
+    """A problem by name (``"paper"`` or ``"grid"``) with keyword settings."""
+    if name not in PROBLEMS:
+        raise ValueError(f"unknown problem {name!r}: choose one of {', '.join(PROBLEMS)}")
+    return PROBLEMS[name](**settings)
+
+
+def problem_from_config(config, n_jobs=1):
+    """Rebuild the problem a ``config`` dict describes; ``ValueError`` if it cannot."""
+    if not isinstance(config, dict) or config.get("problem") not in PROBLEMS:
+        raise ValueError("not a problem configuration (no known 'problem' name)")
+    try:
+        return PROBLEMS[config["problem"]].from_config(config, n_jobs=n_jobs)
+    except KeyError as exc:
+        raise ValueError(f"problem configuration lacks {exc}") from None
+
+
+__all__ = ["DEFAULT_BOUNDS", "GAIN_NAMES", "GainSpace", "GridProblem", "PROBLEMS",
+           "PaperProblem", "RideControlProblem", "make_problem", "problem_from_config"]

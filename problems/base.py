@@ -1,0 +1,312 @@
+"""The ride-control search problem: design vector -> gains -> one batch simulation.
+
+Design vector ``x`` (7 variables, pymoo's X has shape (n_candidates, 7)):
+
+* x[0:6] are the six PID gains in **log10 with an off decade**: a gain with bounds
+  [lo, hi] (lo > 0 the smallest non-zero gain, natural units of ``GAIN_COLUMNS``) is
+  searched as v in [log10(lo) - 1, log10(hi)]; v < log10(lo) maps to a gain of exactly
+  0 (the term switched off), otherwise gain = 10**v. hi = 0 fixes the gain at 0;
+  lo = hi > 0 fixes it at that value.
+* x[6] is the flaps' mean deflection ``fl_mean_rad`` [rad], linear in [lo, hi], within
+  the flaps' stroke.
+
+Gains are non-negative: the simulator applies each foil's physics-fixed
+``feedback_sign`` so that positive gains oppose the WVA. All gains 0 is the ship with
+its actuators held fixed (T-foil at 0, flaps at fl_mean).
+
+Every problem evaluates the whole population with ONE ``BatchSimulator.run`` call per
+generation, on wave realisations fixed at construction (common random numbers).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from pymoo.core.problem import Problem
+
+from optiride import objectives as obj
+from optiride.constants import rad
+
+GAIN_NAMES = ("tf_kp_rad_per_ms2", "tf_ki_rad_per_ms", "tf_kd_rad_per_ms3",
+              "fl_kp_rad_per_ms2", "fl_ki_rad_per_ms", "fl_kd_rad_per_ms3", "fl_mean_rad")
+
+#: Default bounds in natural units: (smallest non-zero gain, largest gain) per PID gain,
+#: (min, max) [rad] for the flap mean. Scales: WVA ~ 1.5 m/s^2 at ~1.5 rad/s and a
+#: stroke of 0.26 rad (15 deg) give Kp ~ 0.1 rad/(m/s^2) at full stroke; the bounds span
+#: two to three decades around that.
+DEFAULT_BOUNDS = {
+    "tf_kp_rad_per_ms2": (1e-3, 1.0), "tf_ki_rad_per_ms": (1e-3, 1.0),
+    "tf_kd_rad_per_ms3": (1e-4, 0.1),
+    "fl_kp_rad_per_ms2": (1e-3, 1.0), "fl_ki_rad_per_ms": (1e-3, 1.0),
+    "fl_kd_rad_per_ms3": (1e-4, 0.1),
+    "fl_mean_rad": (0.0, rad(15.0)),
+}
+
+CONFIG_FORMAT = 1
+
+
+def _finite(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def check_bounds(bounds, flap_stroke=(0.0, rad(15.0))):
+    """Merge user bounds into the defaults and validate; returns {name: (lo, hi)}.
+
+    Raises ``ValueError`` naming the bound when it is unknown, non-finite, negative,
+    inverted, or (flap mean) outside the flaps' stroke [rad].
+    """
+    merged = dict(DEFAULT_BOUNDS)
+    for name, pair in dict(bounds or {}).items():
+        if name not in merged:
+            raise ValueError(f"bound {name!r}: unknown; choose from {', '.join(GAIN_NAMES)}")
+        try:
+            lo, hi = pair
+        except (TypeError, ValueError):
+            raise ValueError(f"bound {name}: give two numbers (lo, hi), got {pair!r}") from None
+        if not (_finite(lo) and _finite(hi)):
+            raise ValueError(f"bound {name}: ({lo!r}, {hi!r}) must be finite numbers")
+        merged[name] = (float(lo), float(hi))
+    for name, (lo, hi) in merged.items():
+        if lo > hi:
+            raise ValueError(f"bound {name}: lower {lo:g} > upper {hi:g}")
+        if lo < 0.0:
+            raise ValueError(f"bound {name}: gains are non-negative (the feedback sign is "
+                             f"fixed by the physics), got lower {lo:g}")
+        if name != "fl_mean_rad" and lo == 0.0 and hi > 0.0:
+            raise ValueError(f"bound {name}: the lower bound is the smallest non-zero gain "
+                             f"(searched in log10; the decade below it maps to 0), got 0")
+    lo, hi = merged["fl_mean_rad"]
+    if lo < flap_stroke[0] - 1e-12 or hi > flap_stroke[1] + 1e-12:
+        raise ValueError(f"bound fl_mean_rad: [{lo:g}, {hi:g}] rad is outside the flaps' "
+                         f"stroke [{flap_stroke[0]:g}, {flap_stroke[1]:g}] rad")
+    return merged
+
+
+@dataclasses.dataclass(frozen=True)
+class GainSpace:
+    """The mapping design vector x <-> gains (see the module docstring)."""
+
+    bounds: tuple  # ((lo, hi), ...) in GAIN_NAMES order, natural units
+
+    @classmethod
+    def from_dict(cls, bounds):
+        return cls(tuple(tuple(bounds[n]) for n in GAIN_NAMES))
+
+    def limits(self):
+        """(xl, xu): float arrays (7,) of the design-variable bounds."""
+        xl, xu = np.empty(7), np.empty(7)
+        for i, (lo, hi) in enumerate(self.bounds):
+            if i == 6:
+                xl[i], xu[i] = lo, hi
+            elif hi == 0.0:
+                xl[i] = xu[i] = 0.0
+            else:
+                xl[i], xu[i] = math.log10(lo) - 1.0, math.log10(hi)
+        return xl, xu
+
+    def to_gains(self, X):
+        """X (n, 7) -> gains (n, 7) [natural units of GAIN_NAMES]."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        gains = np.empty_like(X)
+        for i, (lo, hi) in enumerate(self.bounds):
+            if i == 6:
+                gains[:, i] = np.clip(X[:, i], lo, hi)
+            elif hi == 0.0:
+                gains[:, i] = 0.0
+            else:
+                v = X[:, i]
+                gains[:, i] = np.where(v < math.log10(lo), 0.0, 10.0 ** np.minimum(v, math.log10(hi)))
+        return gains
+
+    def to_x(self, gains):
+        """Inverse of ``to_gains`` (a zero gain maps to the bottom of its off decade)."""
+        gains = np.atleast_2d(np.asarray(gains, dtype=float))
+        xl, _ = self.limits()
+        X = np.empty_like(gains)
+        for i, (lo, hi) in enumerate(self.bounds):
+            if i == 6 or hi == 0.0:
+                X[:, i] = gains[:, i] if i == 6 else 0.0
+            else:
+                with np.errstate(divide="ignore"):
+                    X[:, i] = np.where(gains[:, i] > 0, np.log10(np.maximum(gains[:, i], 1e-300)), xl[i])
+        return X
+
+
+def vessel_fingerprint(vessel):
+    """sha256 of the vessel's JSON description: a checkpoint must match the model."""
+    text = json.dumps(vessel.describe(), sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def load_problem_vessel(vessel_file):
+    """The default calibrated ferry, or the vessel in ``vessel_file`` (TOML/JSON)."""
+    from optiride.vessel import default_vessel, load_vessel
+
+    return default_vessel() if vessel_file is None else load_vessel(Path(vessel_file))
+
+
+class RideControlProblem(Problem):
+    """A vectorised pymoo problem over a list of condition groups.
+
+    groups: sequence of (speed_kn, ssn) pairs; every group is simulated on ``n_seeds``
+    wave realisations (seeds wave_seed, wave_seed + 1, ...), duration_s [s] with the
+    first transient_s [s] discarded, heading_deg [deg] (180 = head seas), time step
+    dt_s [s], spectrum and sea_method as ``optiride.conditions.SeaCondition``'s
+    ``spectrum`` and ``method``. The PID structure (derivative filter Tf, anti-windup
+    Tt) is the simulator's default ``optiride.controllers.PIDStructure()`` and is
+    recorded in ``config["pid"]``. objectives: ``ObjectiveSettings`` or its dict; bounds: {name: (lo, hi)}
+    overriding ``DEFAULT_BOUNDS``; hv_reference: reference point of the hypervolume in
+    objective units (default: 100 % MSI or 2 x the fixed-actuator MSDV, cavitation 1,
+    effort 1); vessel_file: None for the default ferry. n_jobs (workers of the batch
+    simulator) is a run-time setting, not part of ``config``.
+    """
+
+    problem_name = "base"
+
+    def __init__(self, groups, *, n_seeds=1, wave_seed=0, duration_s=600.0,
+                 transient_s=100.0, heading_deg=180.0, dt_s=0.05, spectrum="bretschneider",
+                 sea_method="spectrum", objectives=None, bounds=None, hv_reference=None,
+                 vessel_file=None, n_jobs=1):
+        settings = objectives if isinstance(objectives, obj.ObjectiveSettings) \
+            else obj.ObjectiveSettings(**dict(objectives or {}))
+        for name, v, low in (("n_seeds", n_seeds, 1), ("wave_seed", wave_seed, 0)):
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise ValueError(f"{name} must be an integer >= {low}, got {v!r}")
+        for name, v in (("duration_s", duration_s), ("dt_s", dt_s)):
+            if not _finite(v) or v <= 0:
+                raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
+        if not _finite(transient_s) or not 0 <= transient_s < duration_s:
+            raise ValueError(f"transient_s must be in [0, duration_s), got {transient_s!r}")
+        if dt_s * 10 > duration_s - transient_s:
+            raise ValueError(f"dt_s={dt_s} is too coarse for {duration_s - transient_s} s of record")
+        self.vessel = load_problem_vessel(vessel_file)
+        stroke = (self.vessel.flaps.angle_min, self.vessel.flaps.angle_max) \
+            if self.vessel.flaps is not None else (0.0, rad(15.0))
+        merged = check_bounds(bounds, stroke)
+        self.space = GainSpace.from_dict(merged)
+        self.settings = settings
+        self.n_jobs = int(n_jobs)
+        self.groups = [(float(s), int(n)) for s, n in groups]
+        self.conditions, self.group_index = self._conditions(
+            n_seeds, wave_seed, duration_s, transient_s, heading_deg, spectrum, sea_method)
+        self.dt_s = float(dt_s)
+        from optiride.controllers import PIDStructure
+
+        self.pid = PIDStructure()
+        self.simulator = self._build_simulator()
+        if hv_reference is None:
+            hv_reference = self._default_hv_reference()
+        hv_reference = [float(v) for v in hv_reference]
+        if len(hv_reference) != 3 or not all(math.isfinite(v) and v > 0 for v in hv_reference):
+            raise ValueError(f"hv_reference must be 3 positive numbers, got {hv_reference!r}")
+        self.config = {
+            "format": CONFIG_FORMAT, "problem": self.problem_name,
+            "groups": [{"speed_kn": s, "ssn": n} for s, n in self.groups],
+            "n_seeds": n_seeds, "wave_seed": wave_seed, "duration_s": float(duration_s),
+            "transient_s": float(transient_s), "heading_deg": float(heading_deg),
+            "dt_s": self.dt_s, "spectrum": spectrum, "sea_method": sea_method,
+            "pid": dataclasses.asdict(self.pid), "objectives": settings.to_dict(),
+            "bounds": {k: list(v) for k, v in merged.items()},
+            "hv_reference": hv_reference,
+            "vessel_file": None if vessel_file is None else str(vessel_file),
+            "vessel_sha256": vessel_fingerprint(self.vessel),
+        }
+        xl, xu = self.space.limits()
+        super().__init__(n_var=7, n_obj=3, n_ieq_constr=3, xl=xl, xu=xu,
+                         elementwise=False)
+
+    # -- construction helpers ------------------------------------------------------
+    def _conditions(self, n_seeds, wave_seed, duration_s, transient_s, heading_deg,
+                    spectrum, sea_method):
+        from optiride.conditions import SeaCondition
+
+        conds, index = [], []
+        for g, (speed, ssn) in enumerate(self.groups):
+            for k in range(n_seeds):
+                conds.append(SeaCondition(speed_kn=speed, ssn=ssn, seed=wave_seed + k,
+                                          duration_s=float(duration_s),
+                                          transient_s=float(transient_s),
+                                          heading_deg=float(heading_deg),
+                                          spectrum=spectrum, method=sea_method))
+                index.append(g)
+        return tuple(conds), np.array(index)
+
+    def _build_simulator(self, vessel=None):
+        from optiride.simulate import BatchSimulator
+
+        return BatchSimulator(self.vessel if vessel is None else vessel,
+                              list(self.conditions), dt=self.dt_s, pid=self.pid)
+
+    def _default_hv_reference(self):
+        if self.settings.sickness == "msi":
+            return [100.0, 1.0, 1.0]
+        fixed = self.simulate(np.zeros((1, 7)))
+        return [2.0 * float(np.max(fixed.metrics["msdv_ms15"])), 1.0, 1.0]
+
+    @classmethod
+    def from_config(cls, config, n_jobs=1):
+        """Rebuild a problem from its ``config``; raises ``ValueError`` if it differs."""
+        kwargs = {k: config[k] for k in ("n_seeds", "wave_seed", "duration_s", "transient_s",
+                                         "heading_deg", "dt_s", "spectrum", "sea_method",
+                                         "objectives", "hv_reference",
+                                         "vessel_file")}
+        kwargs["bounds"] = {k: tuple(v) for k, v in config["bounds"].items()}
+        problem = cls._from_kwargs(config, kwargs, n_jobs)
+        if problem.config != config:
+            diff = sorted(k for k in set(config) | set(problem.config)
+                          if config.get(k) != problem.config.get(k))
+            raise ValueError(f"the problem rebuilt from its configuration differs in {diff} "
+                             f"(was the vessel model or the code changed?)")
+        return problem
+
+    @classmethod
+    def _from_kwargs(cls, config, kwargs, n_jobs):
+        return cls(**kwargs, n_jobs=n_jobs)
+
+    # -- pickling: the simulator is rebuilt, not stored -----------------------------
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["simulator"] = None
+        state.pop("last_approximations", None)
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)  # the simulator is rebuilt on first use
+
+
+    # -- evaluation ----------------------------------------------------------------
+    def simulate(self, gains, histories=None, vessel=None):
+        """Run the batch simulator on gains (n, 7) [natural units]; returns its result.
+        ``vessel`` other than the problem's builds a one-off simulator (baselines)."""
+        if vessel is None and self.simulator is None:
+            self.simulator = self._build_simulator()
+        sim = self.simulator if vessel is None else self._build_simulator(vessel)
+        return sim.run(np.asarray(gains, dtype=float), histories=histories, n_jobs=self.n_jobs)
+
+    gain_names = GAIN_NAMES
+
+    @property
+    def metric_names(self):
+        """Names of the simulator's per-condition metrics (units in the names), sorted."""
+        from optiride.simulate import METRIC_UNITS
+
+        return tuple(sorted(METRIC_UNITS))
+
+    def score(self, result):
+        """(F, G, M): objectives (n, 3), constraints (n, 3), aggregated metrics (n, m)."""
+        F, G = obj.evaluate(result.metrics, result.diverged, self.vessel, self.settings,
+                            self.group_index)
+        M = obj.aggregate_metrics(result.metrics, self.metric_names, self.group_index,
+                                  self.settings.aggregation)
+        return F, G, M
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        result = self.simulate(self.space.to_gains(X))
+        self.last_approximations = tuple(result.approximations)
+        F, G, M = self.score(result)
+        out["F"], out["G"], out["M"] = F, G, M
