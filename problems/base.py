@@ -297,9 +297,11 @@ class RideControlProblem(Problem):
 
         return tuple(sorted(METRIC_UNITS))
 
-    def score(self, result):
-        """(F, G, M): objectives (n, 3), constraints (n, 3), aggregated metrics (n, m)."""
-        F, G = obj.evaluate(result.metrics, result.diverged, self.vessel, self.settings,
+    def score(self, result, vessel=None):
+        """(F, G, M): objectives (n, 3), constraints (n, 3), aggregated metrics (n, m);
+        ``vessel``: the one simulated, if not the problem's (baselines)."""
+        F, G = obj.evaluate(result.metrics, result.diverged,
+                            self.vessel if vessel is None else vessel, self.settings,
                             self.group_index)
         M = obj.aggregate_metrics(result.metrics, self.metric_names, self.group_index,
                                   self.settings.aggregation)

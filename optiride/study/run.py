@@ -112,7 +112,8 @@ class _Terminate:
         return False
 
 
-def _check_out_dir(out_dir):
+def check_out_dir(out_dir):
+    """The run folder `out_dir` as a Path; ValueError if it exists and is not empty."""
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ValueError(f"{out}: exists and is not an empty folder; refusing to overwrite "
@@ -139,7 +140,7 @@ def start(out_dir, problem, algorithm="nsga2", pop_size=40, n_gen=None, time_s=N
             or checkpoint_every < 1:
         raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
     algo = make_algorithm(algorithm, pop_size)
-    out = _check_out_dir(out_dir)
+    out = check_out_dir(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     algo.setup(problem, seed=seed, termination=NoTermination())
     record = {

@@ -1,0 +1,256 @@
+"""Pick one solution of a front and export it as a controller ready to implement.
+
+Picks (among the feasible solutions of front.csv, optionally those with control effort
+<= ``max_effort``), on objectives normalised to [0, 1] over the candidates:
+
+* ``knee``: the point farthest below the plane through the three extreme points (the
+  solutions best in one objective each) -- where a small gain in one objective costs
+  most in the others (Das 1999; Branke et al. 2004). If the extremes do not span a
+  plane, the point closest to the ideal point.
+* ``min-msi``: the best sea-sickness objective (ties broken by the other objectives).
+* ``asf``: the minimum of the achievement scalarising function max_i f_i / w_i with
+  weights ``w`` (default equal).
+
+The controller (``optiride.controllers``): per actuator
+
+    u = u0 + sign * C(s) e,   C(s) = Kp + Ki/s + Kd s / (Tf s + 1),   e = WVA [m/s^2]
+
+with sign the foil's ``feedback_sign``, u0 = 0 (T-foil) or the flap mean [rad], Tf the
+simulator's derivative-filter time constant (``PIDStructure.derivative_filter_s``),
+followed by the actuator's rate and amplitude limits, with anti-windup by
+back-calculation (tracking time Tt). C(s) is given as ``control.tf`` coefficients and
+discretised with ``control.sample_system`` (Tustin by default) at the given rate.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .checkpoint import atomic_write_text
+from .results import read_front, read_run_json
+
+PICKS = ("knee", "min-msi", "asf")
+FORMATS = ("json", "csv", "toml")
+ACTUATOR_GAINS = {"tfoil": ("tf_kp_rad_per_ms2", "tf_ki_rad_per_ms", "tf_kd_rad_per_ms3"),
+                  "flaps": ("fl_kp_rad_per_ms2", "fl_ki_rad_per_ms", "fl_kd_rad_per_ms3")}
+
+
+def normalise(F):
+    """F (n, m) -> (F - min) / (max - min) per column (a constant column -> 0)."""
+    F = np.asarray(F, dtype=float)
+    lo, hi = F.min(axis=0), F.max(axis=0)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    return (F - lo) / span
+
+
+def knee_index(F):
+    """Index of the knee of a front F (n, m): farthest below the extremes' hyperplane."""
+    N = normalise(F)
+    if len(N) <= 2:
+        return int(np.argmin(np.linalg.norm(N, axis=1)))
+    ext = np.array([N[np.lexsort(np.roll(N, -j, axis=1).T[::-1])[0]] for j in range(N.shape[1])])
+    try:
+        normal = np.linalg.solve(ext, np.ones(N.shape[1]))  # plane: normal . x = 1
+    except np.linalg.LinAlgError:
+        normal = None
+    if normal is None or not np.all(np.isfinite(normal)) or np.linalg.norm(normal) == 0:
+        return int(np.argmin(np.linalg.norm(N, axis=1)))
+    dist = (1.0 - N @ normal) / np.linalg.norm(normal)
+    return int(np.argmax(dist))
+
+
+def asf_index(F, weights):
+    """Index minimising max_i N_i / w_i on the normalised front (weights > 0)."""
+    w = np.asarray(weights, dtype=float)
+    return int(np.argmin(np.max(normalise(F) / w, axis=1)))
+
+
+def pick(F, method="knee", weights=None):
+    """Index of the picked row of F (n, 3) (see the module docstring)."""
+    if method == "knee":
+        return knee_index(F)
+    if method == "min-msi":
+        return int(np.lexsort(np.asarray(F).T[::-1])[0])
+    if method == "asf":
+        return asf_index(F, np.ones(F.shape[1]) if weights is None else weights)
+    raise ValueError(f"unknown pick {method!r}: choose one of {', '.join(PICKS)}")
+
+
+def pid_tf(kp, ki, kd, tf_s):
+    """C(s) = Kp + Ki/s + Kd s/(Tf s + 1) as a ``control.TransferFunction``."""
+    import control
+
+    from optiride.controllers import pid_transfer_function
+
+    num, den = pid_transfer_function(kp, ki, kd, tf_s)
+    return control.tf(num, den)
+
+
+def discretise(sys, sample_rate_hz, method="tustin"):
+    """``control.sample_system`` at ``sample_rate_hz`` [Hz]."""
+    import control
+
+    return control.sample_system(sys, 1.0 / sample_rate_hz, method=method)
+
+
+def _coeffs(sys):
+    return {"num": [float(c) for c in np.atleast_1d(sys.num[0][0])],
+            "den": [float(c) for c in np.atleast_1d(sys.den[0][0])]}
+
+
+def controller_record(gains, vessel_record, pid, sample_rate_hz, method="tustin"):
+    """The implementable controller of one solution (JSON-ready dict, units in keys)."""
+    out = {"input": "WVA: vertical acceleration [m/s^2] at the WVA point, "
+                    f"{vessel_record['wva_x_m']} m ahead of the c.o.g.",
+           "law": "u = u0 + feedback_sign * (Kp e + Ki/s e + Kd s/(Tf s + 1) e), then the "
+                  "actuator's rate and amplitude limits; anti-windup by back-calculation "
+                  "(integrator driven by (angle - u)/Tt)",
+           "sample_rate_hz": float(sample_rate_hz), "sample_time_s": 1.0 / sample_rate_hz,
+           "discretisation": method, "derivative_filter_s": pid["derivative_filter_s"],
+           "anti_windup_tracking_s": pid["tracking_time_s"]}
+    for act, names in ACTUATOR_GAINS.items():
+        foil = vessel_record.get(act)
+        if foil is None:
+            continue
+        kp, ki, kd = (float(gains[n]) for n in names)
+        c = pid_tf(kp, ki, kd, pid["derivative_filter_s"])
+        d = discretise(c, sample_rate_hz, method)
+        out[act] = {"kp_rad_per_ms2": kp, "ki_rad_per_ms": ki, "kd_rad_per_ms3": kd,
+                    "feedback_sign": float(foil["feedback_sign"]),
+                    "u0_rad": float(gains["fl_mean_rad"]) if act == "flaps" else 0.0,
+                    "angle_min_rad": float(foil["angle_min"]),
+                    "angle_max_rad": float(foil["angle_max"]),
+                    "rate_max_rad_s": float(foil["rate_max"]),
+                    "continuous_tf_s": _coeffs(c), "discrete_tf_z": _coeffs(d)}
+    return out
+
+
+def export(run_dir, pick_method="knee", weights=None, max_effort=None, sample_rate_hz=None,
+           method="tustin"):
+    """The export record (dict) of one solution of the run in ``run_dir``.
+
+    weights: 3 positive numbers (asf); max_effort: keep solutions with effort objective
+    <= this [-]; sample_rate_hz [Hz]: default 1 / the simulator's time step.
+    """
+    folder = Path(run_dir)
+    record = read_run_json(folder)
+    if not (folder / "front.csv").is_file():
+        raise ValueError(f"{folder}: no front.csv yet (no generation completed)")
+    cols, A = read_front(folder)
+    config = record["config"]
+    if pick_method not in PICKS:
+        raise ValueError(f"unknown pick {pick_method!r}: choose one of {', '.join(PICKS)}")
+    if weights is not None:
+        weights = [float(w) for w in weights]
+        if len(weights) != 3 or not all(math.isfinite(w) and w > 0 for w in weights):
+            raise ValueError(f"weights: give 3 positive numbers, got {weights}")
+    if sample_rate_hz is None:
+        sample_rate_hz = 1.0 / config["dt_s"]
+    if not (isinstance(sample_rate_hz, (int, float)) and math.isfinite(sample_rate_hz)
+            and sample_rate_hz > 0):
+        raise ValueError(f"sample rate must be a positive number of Hz, got {sample_rate_hz!r}")
+    obj_cols = [c for c in cols if c.startswith("obj_")]
+    keep = A[:, cols.index("feasible")] > 0
+    if max_effort is not None:
+        keep &= A[:, cols.index("obj_effort_frac")] <= max_effort
+    if not keep.any():
+        raise ValueError(f"{folder}: no feasible solution"
+                         + (f" with effort <= {max_effort}" if max_effort is not None else ""))
+    rows = np.flatnonzero(keep)
+    F = A[rows][:, [cols.index(c) for c in obj_cols]]
+    i = int(rows[pick(F, pick_method, weights)])
+    row = dict(zip(cols, A[i]))
+    gain_names = [c for c in cols[1:8]]
+    gains = {n: row[n] for n in gain_names}
+    first_metric = cols.index("feasible") + 1
+    return {
+        "run": str(folder), "problem": record["problem"], "pick": pick_method,
+        "weights": weights, "max_effort": max_effort, "front_solution": int(row["solution"]),
+        "gains": gains, "objectives": {c: row[c] for c in obj_cols},
+        "metrics": {c: row[c] for c in cols[first_metric:]},
+        "objective_settings": config["objectives"],
+        "conditions": record["conditions"],
+        "controller": controller_record(gains, record["vessel"], config["pid"],
+                                        float(sample_rate_hz), method),
+        "git_revision": record.get("git_revision"), "versions": record.get("versions"),
+    }
+
+
+def _flat(prefix, value, out):
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _flat(f"{prefix}.{k}" if prefix else str(k), v, out)
+    elif isinstance(value, list) and value and isinstance(value[0], dict):
+        for j, v in enumerate(value):
+            _flat(f"{prefix}[{j}]", v, out)
+    else:
+        out.append((prefix, value))
+
+
+def _toml_value(v):
+    if v is None:
+        return '"none"'
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return json.dumps(str(v))
+
+
+def to_toml(record, table=""):
+    """A small TOML writer for the export record (tables, arrays of tables, scalars)."""
+    lines, subs = [], []
+    for k, v in record.items():
+        if isinstance(v, dict):
+            subs.append((k, v))
+        elif isinstance(v, list) and v and isinstance(v[0], dict):
+            for item in v:
+                name = f"{table}.{k}" if table else k
+                subs.append((f"[{name}]", item))
+        else:
+            lines.append(f"{k} = {_toml_value(v)}")
+    text = "\n".join(lines) + ("\n" if lines else "")
+    for k, v in subs:
+        if k.startswith("["):
+            text += f"\n[{k}]\n" + to_toml(v, k[1:-1])
+        else:
+            name = f"{table}.{k}" if table else k
+            text += f"\n[{name}]\n" + to_toml(v, name)
+    return text
+
+
+def render(record, fmt="json"):
+    """The export record as text in ``fmt`` (json, csv: key,value rows; toml)."""
+    if fmt == "json":
+        return json.dumps(record, indent=2, allow_nan=False) + "\n"
+    if fmt == "csv":
+        import csv
+        import io
+
+        flat = []
+        _flat("", record, flat)
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["key", "value"])
+        for k, v in flat:
+            w.writerow([k, json.dumps(v) if isinstance(v, list) else v])
+        return buf.getvalue()
+    if fmt == "toml":
+        return to_toml(record)
+    raise ValueError(f"unknown format {fmt!r}: choose one of {', '.join(FORMATS)}")
+
+
+def write_export(record, fmt, path):
+    """Write the rendered record to ``path`` atomically (refuses a run's own files)."""
+    path = Path(path)
+    if path.name in ("run.json", "front.csv", "history.csv", "checkpoint.pkl", "run.log"):
+        raise ValueError(f"{path}: refusing to overwrite a run file")
+    if not path.parent.is_dir():
+        raise ValueError(f"{path.parent}: no such folder")
+    atomic_write_text(path, render(record, fmt))

@@ -1,0 +1,141 @@
+"""Inspect a run folder: a summary table and the figures (written to DIR/plots/).
+
+The summary gives status, generations, evaluations, front size, the extreme solutions
+(best in each objective), the knee point, the two baselines (uncontrolled ship: the
+bare hull, ``vessel.without_actuators()``; fixed actuators: the ferry with all gains 0,
+T-foil at 0 and flaps at their lower stop) and the hypervolume with its convergence
+(relative change over the last 10 % of the generations).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import plots
+from .export import knee_index, pick
+from .results import HISTORY_FILE, read_csv, read_front, read_run_json
+
+PLOTS_DIR = "plots"
+
+
+def baselines(problem, solution_gains=None, histories=False):
+    """Objectives (and optionally time histories of the first condition) of the
+    uncontrolled ship, the fixed-actuator ship and, if given, a solution (7,) [gains].
+
+    Returns {label: {"F": (3,), "metrics": {name: (n_conditions,)}, "history": dict|None}}.
+    """
+    zero = np.zeros((1, 7))
+    cases = [("uncontrolled", zero, problem.vessel.without_actuators()),
+             ("fixed actuators", zero, None)]
+    if solution_gains is not None:
+        cases.append(("solution", np.asarray(solution_gains, float).reshape(1, 7), None))
+    out = {}
+    for label, gains, vessel in cases:
+        res = problem.simulate(gains, histories=[0] if histories else None, vessel=vessel)
+        F, _, _ = problem.score(res, vessel)
+        out[label] = {"F": F[0], "metrics": {k: v[0] for k, v in res.metrics.items()},
+                      "history": res.histories[0][0] if histories else None}
+    return out
+
+
+def _fmt_row(label, values):
+    return f"  {label:<22s}" + "".join(f"{v:>14.4g}" for v in values)
+
+
+def summary(run_dir, problem=None, base=None):
+    """The summary table as text (see the module docstring)."""
+    folder = Path(run_dir)
+    record = read_run_json(folder)
+    cols, A = read_front(folder)
+    obj_cols = [c for c in cols if c.startswith("obj_")]
+    F = A[:, [cols.index(c) for c in obj_cols]]
+    feas = A[:, cols.index("feasible")] > 0
+    lines = [f"run {folder}: problem {record['problem']}, {record['algorithm']['name']} "
+             f"pop {record['algorithm']['pop_size']} seed {record['algorithm']['seed']}, "
+             f"status {record['status']}",
+             f"generations {record['n_gen']}, evaluations {record['n_eval']}, "
+             f"front size {len(F)} ({int(feas.sum())} feasible), "
+             f"elapsed {record['elapsed_s']:.1f} s",
+             "", "  " + " " * 22 + "".join(f"{c:>14s}" for c in obj_cols)]
+    if feas.any():
+        Ff = F[feas]
+        for j, c in enumerate(obj_cols):
+            lines.append(_fmt_row(f"best {c[4:]}", Ff[np.lexsort(np.roll(Ff, -j, 1).T[::-1])[0]]))
+        lines.append(_fmt_row("knee", Ff[knee_index(Ff)]))
+    else:
+        lines.append("  no feasible solution on the front")
+    for label, b in (base or {}).items():
+        if label != "solution":
+            lines.append(_fmt_row(label, b["F"]))
+    gen, hv = hypervolume_history(folder)
+    if len(hv):
+        k = max(1, len(hv) // 10)
+        ref = hv[-1 - k] if len(hv) > k else hv[0]
+        change = (hv[-1] - ref) / ref * 100 if ref > 0 else float("inf")
+        lines += ["", f"hypervolume {hv[-1]:.5f} (reference point {record['config']['hv_reference']} "
+                      f"in objective units, normalised to 1); change over the last {k} "
+                      f"generation(s): {change:+.2f} %"]
+    if record.get("approximations"):
+        lines += ["", "approximations: " + "; ".join(record["approximations"])]
+    return "\n".join(lines)
+
+
+def hypervolume_history(run_dir):
+    """(generation, hypervolume) arrays from history.csv."""
+    cols, rows = read_csv(Path(run_dir) / HISTORY_FILE)
+    g = np.array([int(r[cols.index("generation")]) for r in rows])
+    hv = np.array([float(r[cols.index("hypervolume")]) for r in rows])
+    return g, hv
+
+
+def inspect(run_dir, solution="knee", stream=None):
+    """Print the summary of ``run_dir`` and write its figures into ``run_dir/plots``.
+
+    solution: which front solution the time-history figure shows (an export pick:
+    knee, min-msi, asf). Returns {figure name: path}.
+    """
+    from problems import problem_from_config
+
+    folder = Path(run_dir)
+    record = read_run_json(folder)
+    if not (folder / "front.csv").is_file():
+        raise ValueError(f"{folder}: no front.csv yet (no generation completed)")
+    problem = problem_from_config(record["config"])
+    cols, A = read_front(folder)
+    obj_cols = [c for c in cols if c.startswith("obj_")]
+    F = A[:, [cols.index(c) for c in obj_cols]]
+    feas = A[:, cols.index("feasible")] > 0
+    rows = np.flatnonzero(feas) if feas.any() else np.arange(len(A))
+    i = int(rows[pick(F[rows], solution)])
+    gains = A[i, [cols.index(n) for n in problem.gain_names]]
+    base = baselines(problem, gains, histories=True)
+    print(summary(folder, problem, base), file=stream, flush=True)
+    out_dir = folder / PLOTS_DIR
+    out_dir.mkdir(exist_ok=True)
+    paths = {name: out_dir / f"{name}.png" for name in ("front", "hypervolume", "histories")}
+    plots.front_figure(paths["front"], F[rows], obj_cols,
+                       {k: v["F"] for k, v in base.items() if k != "solution"}, picked=F[i])
+    g, hv = hypervolume_history(folder)
+    plots.hypervolume_figure(paths["hypervolume"], g, hv)
+    series = []
+    for label, b in (("uncontrolled", base["uncontrolled"]),
+                     ("fixed actuators", base["fixed actuators"]),
+                     (f"{solution} solution", base["solution"])):
+        h, m = b["history"], b["metrics"]
+        scored = h["t_s"] >= 0
+        extra = {} if label == "uncontrolled" else {
+            "T-foil": (h["t_s"][scored], h["tf_angle_rad"][scored]),
+            "flaps": (h["t_s"][scored], h["fl_angle_rad"][scored])}
+        series.append((label, h["t_s"][scored], h["wva_ms2"][scored],
+                       float(m["wva_mean_abs_ms2"][0]), float(m["msi_pct"][0]), extra))
+    c0 = problem.conditions[0]
+    plots.history_figure(paths["histories"], series,
+                         title=f"{c0.speed_kn:g} kn, SSN{c0.ssn}, heading {c0.heading_deg:g} deg, "
+                               f"wave seed {c0.seed}")
+    print("figures: " + ", ".join(str(p) for p in paths.values()), file=stream, flush=True)
+    if not math.isfinite(float(F.sum())):
+        raise ValueError(f"{folder}: front.csv has non-finite objectives")
+    return paths
