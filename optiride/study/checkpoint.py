@@ -22,10 +22,13 @@ state; ``tests/test_study_resume.py`` checks both facts):
 
 from __future__ import annotations
 
+import importlib
+import io
 import json
 import os
 import pickle
 import tempfile
+import types
 from pathlib import Path
 
 CHECKPOINT_FORMAT = 1
@@ -70,6 +73,41 @@ def atomic_write_json(path, data):
     atomic_write_text(path, json.dumps(data, indent=2, sort_keys=False, allow_nan=False) + "\n")
 
 
+def _module_attribute(module, name):
+    """Unpickling helper: ``module.name``."""
+    return getattr(importlib.import_module(module), name)
+
+
+class _Pickler(pickle.Pickler):
+    """Pickles pymoo's decorated module-level functions by reference.
+
+    pymoo 0.6.2 wraps functions such as NSGA-III's tournament comparison in
+    ``default_random_state``, whose wrapper is a closure that the standard pickler
+    cannot name; it is stored by the module and name under which it is published.
+    """
+
+    def reducer_override(self, obj):
+        if isinstance(obj, types.FunctionType) and "<locals>" in obj.__qualname__ \
+                and obj.__closure__:
+            for cell in obj.__closure__:
+                inner = cell.cell_contents
+                if isinstance(inner, types.FunctionType) and "<locals>" not in inner.__qualname__:
+                    try:
+                        published = _module_attribute(inner.__module__, inner.__qualname__)
+                    except (ImportError, AttributeError):
+                        continue
+                    if published is obj:
+                        return _module_attribute, (inner.__module__, inner.__qualname__)
+        return NotImplemented
+
+
+def dumps(obj):
+    """``pickle.dumps`` that also handles pymoo's decorated functions (``_Pickler``)."""
+    buf = io.BytesIO()
+    _Pickler(buf, protocol=pickle.HIGHEST_PROTOCOL).dump(obj)
+    return buf.getvalue()
+
+
 def snapshot(algorithm, config, history, n_gen, elapsed_s, budget, approximations):
     """The checkpoint as bytes, taken in memory after every generation (cheap: the
     problem pickles without its simulator)."""
@@ -77,7 +115,7 @@ def snapshot(algorithm, config, history, n_gen, elapsed_s, budget, approximation
              "history": list(history), "n_gen": n_gen,
              "elapsed_s": float(elapsed_s), "budget": dict(budget),
              "approximations": list(approximations)}
-    return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
+    return dumps(state)
 
 
 def write_checkpoint(folder, data):

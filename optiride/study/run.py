@@ -13,7 +13,7 @@ After every generation the state is pickled in memory; every ``checkpoint_every`
 generations it goes to ``checkpoint.pkl`` (atomically) with front.csv, history.csv and
 run.json, so a crash or ``kill -9`` loses at most that many generations. Ctrl-C (SIGINT)
 and SIGTERM write the state of the last completed generation and return with status
-``"interrupted"``. Resuming unpickles the algorithm (population, evaluation counter and
+``"interrupted"``; an exception writes it with status ``"crashed"`` and propagates. Resuming unpickles the algorithm (population, evaluation counter and
 random Generator included) and continues: the front after N generations is
 bit-identical whether the run was interrupted, resumed or extended on the way.
 
@@ -281,6 +281,11 @@ def _loop(folder, problem, state, record, n_gen, time_s, every, log):
     except KeyboardInterrupt:
         status = "interrupted"
         log(f"interrupted: saving generation {last['n_gen']}; continue with --resume {folder}")
+    except Exception as exc:
+        log(f"crashed ({type(exc).__name__}: {exc}); saved generation {last['n_gen']}")
+        record["error"] = f"{type(exc).__name__}: {exc}"
+        save("crashed", last)
+        raise
     save(status, last)
     if status == "finished":
         log(f"finished at generation {last['n_gen']}: outputs in {folder}")
