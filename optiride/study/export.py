@@ -9,7 +9,8 @@ Picks (among the feasible solutions of front.csv, optionally those with control 
   plane, the point closest to the ideal point.
 * ``min-msi``: the best sea-sickness objective (ties broken by the other objectives).
 * ``asf``: the minimum of the achievement scalarising function max_i f_i / w_i with
-  weights ``w`` (default equal).
+  weights ``w`` (default equal): the solution nearest the ray f ~ w from the ideal
+  point, so a *small* weight asks for a small value of that objective.
 
 The controller (``optiride.controllers``): per actuator
 
@@ -81,12 +82,20 @@ def pick(F, method="knee", weights=None):
 
 
 def pid_tf(kp, ki, kd, tf_s):
-    """C(s) = Kp + Ki/s + Kd s/(Tf s + 1) as a ``control.TransferFunction``."""
+    """C(s) = Kp + Ki/s + Kd s/(Tf s + 1) as a ``control.TransferFunction`` in its
+    lowest order (zero terms dropped, the integrator's pole cancelled when Ki = 0).
+    Gains in rad/(m/s^2), rad/(m/s), rad/(m/s^3); Tf [s]."""
     import control
 
     from optiride.controllers import pid_transfer_function
 
+    if kp == 0.0 and ki == 0.0 and kd == 0.0:
+        return control.tf([0.0], [1.0])           # actuator held: no feedback
     num, den = pid_transfer_function(kp, ki, kd, tf_s)
+    if ki == 0.0:                                 # no integrator: cancel the common s
+        num, den = num[:-1], den[:-1]
+    while len(num) > 1 and num[0] == 0.0:         # Kp Tf + Kd = 0: drop the zero term
+        num = num[1:]
     return control.tf(num, den)
 
 
@@ -94,6 +103,8 @@ def discretise(sys, sample_rate_hz, method="tustin"):
     """``control.sample_system`` at ``sample_rate_hz`` [Hz]."""
     import control
 
+    if not np.any(np.asarray(sys.num[0][0])):     # the zero controller stays zero
+        return control.tf([0.0], [1.0], 1.0 / sample_rate_hz)
     return control.sample_system(sys, 1.0 / sample_rate_hz, method=method)
 
 
