@@ -1,0 +1,202 @@
+"""Calibration of the uncertain hull damping and T-foil lift to the paper's Fig. 22.
+
+Run ``python -m optiride.calibrate [--seeds N] [--duration S] [--dt DT] [--out PATH]``.
+
+Two published operating points (seed 000, Fig. 22: 40 kn, SSN5, towing tank) fix the
+two least certain model parameters (MODEL_REFERENCE s3, s7), one after the other:
+
+1. ``hull.damping_scale`` (multiplies every b_ij) so that the simulated mean |WVA| of
+   the ship alone (``vessel.without_actuators()``) is 1.62 m/s^2;
+2. with that damping, the T-foil's ``lift_scale`` (on its A C_L_alpha) so that with
+   the actuators held fixed (all PID gains zero: T-foil at 0 deg, flaps at a fixed
+   mean deflection of ``FLAPS_FIXED_DEG`` = 7.5 deg, mid-travel of eq. 16's 0-15 deg)
+   the mean |WVA| is 1.37 m/s^2. A fixed T-foil acts through eq. 17's flow terms (and
+   loses lift when it emerges); fixed flaps add only a constant force (eq. 16 has no
+   flow terms) apart from the rare moments when they emerge.
+
+Each target is met by ``scipy.optimize.brentq`` on the mean over ``n_seeds`` wave
+realisations (seeds 0..n-1) of the time-domain batch simulator, saturations and all.
+The same realisations are used at every trial value (common random numbers), so the
+objective is a smooth function of the parameter and brentq converges to it. The
+seed-to-seed standard error of each achieved mean, and the parameter uncertainty it
+implies (SE / |slope|), are stored with the result in ``data/calibration.json``, which
+``vessel.default_vessel()`` applies.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import __version__
+from .conditions import SeaCondition
+from .controllers import N_GAINS
+from .simulate import DEFAULT_DT, BatchSimulator
+from .vessel import DEFAULT_CALIBRATION_FILE, default_vessel
+
+#: Targets: mean |WVA| [m/s^2], seed 000 Fig. 22 (40 kn, SSN5).
+TARGET_NO_ACTUATORS = 1.62
+TARGET_FIXED_ACTUATORS = 1.37
+#: The flaps' fixed deflection for the fixed-actuator point [deg].
+FLAPS_FIXED_DEG = 7.5
+SPEED_KN = 40.0
+SSN = 5
+DAMPING_BRACKET = (0.3, 2.5)
+LIFT_BRACKET = (0.05, 6.0)
+XTOL = 1e-6
+
+METHOD = (
+    "Sequential root finding (scipy.optimize.brentq, xtol 1e-6) on the time-domain batch "
+    "simulator (optiride.simulate, saturations, emergence and all) at 40 kn, SSN5 "
+    "(Bretschneider Hs 3.25 m, Tp 10.0 s, head seas, random-phase synthesis), mean over "
+    "seeds 0..n-1 with common random numbers. Step 1: hull.damping_scale (all b_ij) so "
+    "that the ship alone (no actuators) has mean |WVA| = 1.62 m/s^2. Step 2: with that "
+    "damping, the T-foil lift_scale so that with zero PID gains (T-foil at 0 deg, flaps "
+    "fixed at 7.5 deg) mean |WVA| = 1.37 m/s^2. Standard errors: seed-to-seed standard "
+    "deviation / sqrt(n); parameter SE = metric SE / |d metric / d parameter|.")
+
+
+def conditions(n_seeds, duration_s, first_seed=0):
+    """The calibration seas: 40 kn, SSN5, seeds first_seed .. first_seed + n - 1."""
+    return [SeaCondition(SPEED_KN, SSN, seed=s, duration_s=float(duration_s))
+            for s in range(first_seed, first_seed + int(n_seeds))]
+
+
+def fixed_gains():
+    """Gains [1, 7] of the fixed-actuator point: zero PID, flaps at FLAPS_FIXED_DEG."""
+    g = np.zeros((1, N_GAINS))
+    g[0, 6] = math.radians(FLAPS_FIXED_DEG)
+    return g
+
+
+def mean_abs_wva(vessel, conds, dt=DEFAULT_DT, gains=None):
+    """(mean over conditions, its standard error, per-condition values) of the
+    simulated mean |WVA| [m/s^2] with ``gains`` (zero gains if None)."""
+    g = np.zeros((1, N_GAINS)) if gains is None else gains
+    res = BatchSimulator(vessel, conds, dt).run(g)
+    if res.diverged.any():
+        raise RuntimeError("calibration: a simulation diverged")
+    v = res.metrics["wva_mean_abs_ms2"][0]
+    se = float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan")
+    return float(np.mean(v)), se, v
+
+
+def _solve(fun, bracket, target, name):
+    lo, hi = bracket
+    f_lo, f_hi = fun(lo) - target, fun(hi) - target
+    if f_lo * f_hi > 0:
+        raise RuntimeError(f"calibration of {name}: target {target} not bracketed by "
+                           f"{bracket} (values {f_lo + target:.4f}, {f_hi + target:.4f})")
+    return brentq(lambda p: fun(p) - target, lo, hi, xtol=XTOL)
+
+
+def _slope(fun, p, rel=0.01):
+    h = p * rel
+    return (fun(p + h) - fun(p - h)) / (2 * h)
+
+
+def calibrate(n_seeds=64, duration_s=600.0, dt=DEFAULT_DT, vessel=None):
+    """Run the calibration; returns the record written to ``calibration.json``.
+
+    vessel: the uncalibrated starting point (``default_vessel(calibrated=False)``)."""
+    v0 = default_vessel(calibrated=False) if vessel is None else vessel
+    conds = conditions(n_seeds, duration_s)
+
+    def bare(scale):
+        return mean_abs_wva(v0.with_hull(damping_scale=scale).without_actuators(), conds, dt)[0]
+
+    damping = _solve(bare, DAMPING_BRACKET, TARGET_NO_ACTUATORS, "hull.damping_scale")
+    v1 = v0.with_hull(damping_scale=damping)
+
+    def fixed(scale):
+        return mean_abs_wva(v1.with_tfoil(lift_scale=scale), conds, dt, fixed_gains())[0]
+
+    lift = _solve(fixed, LIFT_BRACKET, TARGET_FIXED_ACTUATORS, "tfoil.lift_scale")
+    v2 = v1.with_tfoil(lift_scale=lift)
+    m1, se1, _ = mean_abs_wva(v2.without_actuators(), conds, dt)
+    m2, se2, _ = mean_abs_wva(v2, conds, dt, fixed_gains())
+    s1, s2 = _slope(bare, damping), _slope(fixed, lift)
+    return {
+        "damping_scale": damping,
+        "tfoil_lift_scale": lift,
+        "tfoil_lift_effectiveness_m2_per_rad": v2.tfoil.lift_effectiveness,
+        "damping_scale_se": se1 / abs(s1),
+        "tfoil_lift_scale_se": se2 / abs(s2),
+        "achieved": {
+            "wva_mean_abs_no_actuators_ms2": m1, "wva_mean_abs_no_actuators_se_ms2": se1,
+            "wva_mean_abs_fixed_actuators_ms2": m2, "wva_mean_abs_fixed_actuators_se_ms2": se2,
+        },
+        "targets": {"wva_mean_abs_no_actuators_ms2": TARGET_NO_ACTUATORS,
+                    "wva_mean_abs_fixed_actuators_ms2": TARGET_FIXED_ACTUATORS},
+        "fixed_actuators": {"tfoil_deg": 0.0, "flaps_deg": FLAPS_FIXED_DEG},
+        "condition": {"speed_kn": SPEED_KN, "ssn": SSN, "spectrum": conds[0].spectrum,
+                      "method": conds[0].method, "heading_deg": conds[0].heading_deg,
+                      "transient_s": conds[0].transient_s},
+        "seeds": [c.seed for c in conds],
+        "duration_s": float(duration_s),
+        "dt_s": float(dt),
+        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "optiride_version": __version__,
+        "git_revision": git_revision(),
+        "method": METHOD,
+        "source": "seed 000 Fig. 22 (40 kn, SSN5, towing tank): 1.62 m/s^2 ship alone, "
+                  "1.37 m/s^2 with actuators fixed",
+    }
+
+
+def git_revision():
+    """The repository's HEAD (with '+dirty' when optiride has uncommitted changes), or
+    'unknown' outside a git checkout."""
+    here = Path(__file__).resolve().parent
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=here,
+                               capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return rev + ("+dirty" if dirty else "")
+
+
+def dumps(record):
+    """The record as indented JSON, the seed list on one line."""
+    seeds = record["seeds"]
+    text = json.dumps(dict(record, seeds="@SEEDS@"), indent=2)
+    return text.replace('"@SEEDS@"', json.dumps(seeds)) + "\n"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m optiride.calibrate", description=__doc__.split("\n")[0])
+    ap.add_argument("--seeds", type=int, default=64, help="number of wave realisations (default 64)")
+    ap.add_argument("--duration", type=float, default=600.0, help="scored record per seed [s] (default 600)")
+    ap.add_argument("--dt", type=float, default=DEFAULT_DT, help=f"time step [s] (default {DEFAULT_DT})")
+    ap.add_argument("--out", type=Path, default=DEFAULT_CALIBRATION_FILE,
+                    help=f"output JSON (default {DEFAULT_CALIBRATION_FILE})")
+    args = ap.parse_args(argv)
+    if args.seeds < 2:
+        ap.error("--seeds must be >= 2 (the standard error needs two)")
+    rec = calibrate(args.seeds, args.duration, args.dt)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(dumps(rec))
+    a = rec["achieved"]
+    print(f"damping_scale    = {rec['damping_scale']:.5f} +- {rec['damping_scale_se']:.5f}")
+    print(f"tfoil_lift_scale = {rec['tfoil_lift_scale']:.5f} +- {rec['tfoil_lift_scale_se']:.5f}"
+          f"  (A C_La = {rec['tfoil_lift_effectiveness_m2_per_rad']:.2f} m^2/rad)")
+    print(f"mean |WVA| ship alone     = {a['wva_mean_abs_no_actuators_ms2']:.4f} +- "
+          f"{a['wva_mean_abs_no_actuators_se_ms2']:.4f} m/s^2 (target {TARGET_NO_ACTUATORS})")
+    print(f"mean |WVA| fixed actuators = {a['wva_mean_abs_fixed_actuators_ms2']:.4f} +- "
+          f"{a['wva_mean_abs_fixed_actuators_se_ms2']:.4f} m/s^2 (target {TARGET_FIXED_ACTUATORS})")
+    print(f"written to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
