@@ -128,10 +128,10 @@ def _default_out(problem):
 
 
 def main_run(argv):
+    a = run_parser().parse_args(argv)
     from optiride import study
     from problems import make_problem
 
-    a = run_parser().parse_args(argv)
     stream = False if a.quiet else None
     command = " ".join(["run_pareto.py"] + list(argv))
     if a.resume:
@@ -161,17 +161,17 @@ def main_run(argv):
 
 
 def main_inspect(argv):
+    a = inspect_parser().parse_args(argv)
     from optiride.study.inspect import inspect
 
-    a = inspect_parser().parse_args(argv)
     inspect(a.dir, solution=a.solution)
     return 0
 
 
 def main_export(argv):
+    a = export_parser().parse_args(argv)
     from optiride.study import export as ex
 
-    a = export_parser().parse_args(argv)
     if a.format not in ex.FORMATS:
         raise ValueError(f"unknown format {a.format!r}: choose one of {', '.join(ex.FORMATS)}")
     record = ex.export(a.dir, a.pick, weights=a.weights, max_effort=a.max_effort,

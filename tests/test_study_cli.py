@@ -1,0 +1,161 @@
+"""run_pareto.py end to end (subprocess): outputs, signals, and clean errors."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from optiride import study
+from optiride.study.results import read_front
+from problems import make_problem
+
+SCRIPT = Path(__file__).resolve().parents[1] / "run_pareto.py"
+FAST = ["--duration", "60", "--transient", "20", "--seeds", "1", "--pop", "12", "--n-jobs", "1"]
+
+
+def cli(*args, cwd=None, timeout=300):
+    return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def assert_clean_error(proc):
+    assert proc.returncode != 0
+    assert "Traceback" not in proc.stderr and "Traceback" not in proc.stdout
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert lines[0].startswith("run_pareto.py: error:")
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cli") / "run"
+    proc = cli("--out", folder, "--gens", 3, "--seed", 5, *FAST)
+    assert proc.returncode == 0, proc.stderr
+    assert str(folder) in proc.stdout.splitlines()[-1]
+    return folder
+
+
+def test_end_to_end_run_writes_every_file_without_nan(finished_run):
+    names = {"run.json", "front.csv", "history.csv", "checkpoint.pkl", "run.log"}
+    assert names <= {p.name for p in finished_run.iterdir()}
+    cols, front = read_front(finished_run)
+    assert len(front) >= 1 and np.all(np.isfinite(front))
+    assert "nan" not in (finished_run / "front.csv").read_text().lower()
+    assert {"obj_msi_pct", "obj_cavitation_frac", "obj_effort_frac", "tf_kp_rad_per_ms2",
+            "fl_mean_rad", "wva_mean_abs_ms2", "msi_pct"} <= set(cols)
+    rec = json.loads((finished_run / "run.json").read_text())
+    assert rec["status"] == "finished" and rec["n_gen"] == 3 and rec["algorithm"]["seed"] == 5
+    assert {"numpy", "pymoo", "numba", "optiride"} <= set(rec["versions"])
+    assert rec["git_revision"] and rec["vessel"]["tfoil"]["feedback_sign"] == -1.0
+    assert "approximations" in rec and rec["created"] and rec["finished"]
+    hist = (finished_run / "history.csv").read_text().lower()
+    assert "nan" not in hist and len(hist.splitlines()) == 4
+    assert "gen" in (finished_run / "run.log").read_text()
+
+
+def test_inspect_and_export_from_the_command_line(finished_run, tmp_path):
+    proc = cli("inspect", finished_run)
+    assert proc.returncode == 0, proc.stderr
+    assert "knee" in proc.stdout and "uncontrolled" in proc.stdout and "hypervolume" in proc.stdout
+    for name in ("front", "hypervolume", "histories"):
+        assert (finished_run / "plots" / f"{name}.png").stat().st_size > 1000
+    out = tmp_path / "ctl.toml"
+    proc = cli("export", finished_run, "--pick", "asf", "--weights", "1,2,3", "--format", "toml",
+               "--sample-rate-hz", 100, "-o", out)
+    assert proc.returncode == 0, proc.stderr
+    rec = tomllib.loads(out.read_text())
+    assert rec["controller"]["sample_rate_hz"] == 100.0
+    assert len(rec["controller"]["tfoil"]["discrete_tf_z"]["den"]) >= 1
+    proc = cli("export", finished_run, "--pick", "knee")
+    assert proc.returncode == 0 and json.loads(proc.stdout)["pick"] == "knee"
+
+
+def test_error_cases_exit_cleanly(tmp_path, finished_run):
+    (tmp_path / "empty").mkdir()
+    before = (finished_run / "run.json").read_bytes()
+    cases = [
+        ("--problem", "nope", "--out", tmp_path / "a"),
+        ("--algorithm", "simplex", "--out", tmp_path / "b"),
+        ("--bound", "tf_kp_rad_per_ms2=1,0.1", "--out", tmp_path / "c"),
+        ("--bound", "fl_mean_rad=0,1", "--out", tmp_path / "c"),
+        ("--bound", "tf_kp", "--out", tmp_path / "c"),
+        ("--time", "1:xx", "--out", tmp_path / "c"),
+        ("--gens", "0", "--out", tmp_path / "c", *FAST),
+        ("--out", finished_run, "--gens", 1, *FAST),            # an existing run
+        ("--resume", tmp_path / "empty"),                         # not a run
+        ("--resume", tmp_path / "missing"),
+        ("--resume", finished_run),                               # budget spent
+        ("inspect", tmp_path / "empty"),
+        ("export", tmp_path / "empty", "--pick", "knee"),
+        ("export", finished_run),                                 # --pick missing
+        ("export", finished_run, "--pick", "best"),
+        ("export", finished_run, "--pick", "knee", "--format", "xml"),
+        ("--no-such-option",),
+    ]
+    procs = [subprocess.Popen([sys.executable, str(SCRIPT), *map(str, args)], cwd=tmp_path,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for args in cases]                                   # in parallel: fast
+    for args, p in zip(cases, procs):
+        out, err = p.communicate(timeout=300)
+        assert_clean_error(subprocess.CompletedProcess(args, p.returncode, out, err))
+    assert (finished_run / "run.json").read_bytes() == before     # never overwritten
+    assert not (tmp_path / "a").exists() and not (tmp_path / "c").exists()
+
+
+def test_checkpoint_of_another_problem_is_refused(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    study.start(a, make_problem("paper", duration_s=60.0, transient_s=20.0), pop_size=8,
+                n_gen=1, stream=False)
+    study.start(b, make_problem("paper", duration_s=40.0, transient_s=20.0), pop_size=8,
+                n_gen=1, stream=False)
+    (b / "checkpoint.pkl").write_bytes((a / "checkpoint.pkl").read_bytes())
+    assert_clean_error(cli("--resume", b, "--gens", 3))
+    (b / "checkpoint.pkl").write_bytes(b"not a pickle")
+    assert_clean_error(cli("--resume", b, "--gens", 3))
+
+
+def _wait_for_generation(folder, n, proc, timeout=120):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        log = folder / "run.log"
+        if log.is_file() and log.read_text().count(" gen ") >= n:
+            return
+        assert proc.poll() is None, proc.stderr.read()
+        time.sleep(0.05)
+    raise AssertionError("the run did not progress")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL])
+def test_signal_then_resume_equals_uninterrupted(tmp_path, sig):
+    """Interrupt a real CLI run by a signal, resume it to 12 generations, compare with an
+    uninterrupted 12-generation run: bit-identical fronts. SIGKILL loses at most
+    --checkpoint-every generations."""
+    args = ["--duration", "600", "--transient", "20", "--seeds", "1", "--pop", "12",
+            "--n-jobs", "1", "--seed", "3", "--checkpoint-every", "3"]
+    folder = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, str(SCRIPT), "--out", str(folder), "--gens", "100000",
+                             *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for_generation(folder, 4, proc)
+    proc.send_signal(sig)
+    proc.wait(timeout=60)
+    rec = json.loads((folder / "run.json").read_text())
+    done = rec["n_gen"]
+    if sig == signal.SIGKILL:
+        assert rec["status"] == "running" and done % 3 == 0 and done >= 3
+    else:
+        assert proc.returncode == 1 and rec["status"] == "interrupted" and done >= 4
+        assert "Traceback" not in proc.stderr.read()
+    total = max(12, done + 2)
+    assert cli("--resume", folder, "--gens", total).returncode == 0
+    ref = tmp_path / "ref"
+    assert cli("--out", ref, "--gens", total, *args).returncode == 0
+    assert np.array_equal(read_front(folder)[1], read_front(ref)[1])
+    assert json.loads((folder / "run.json").read_text())["status"] == "finished"
