@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from types import SimpleNamespace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -184,13 +185,107 @@ class LinearLoop:
         return np.einsum("oi,fij->foj", self.c, x) + self.d
 
 
-def _foil_terms(foil, speed):
-    """(lift gain [kN/rad], force direction [1, -x], incidence row over (x3, dx3, x5, dx5)):
-    lift = gain * (alpha - row . x); eq. 17 linearised for a foil with flow terms."""
-    gain = lift_coefficient(foil.area, foil.cl_alpha, speed) * foil.lift_scale
-    flow = (np.array([0.0, 1.0 / speed, 1.0, -foil.x / speed]) if foil.flow_terms
-            else np.zeros(4))
-    return gain, np.array([1.0, -foil.x]), flow
+class _LoopFoil(NamedTuple):
+    """A foil in the linear loop: lift = gain * (alpha - flow . x), force = dirn * lift."""
+
+    tag: str            # "tf" or "fl"
+    sign: float         # feedback sign
+    kp: float
+    ki: float
+    kd: float
+    gain: float         # 0.5 rho A C_La U^2 * lift_scale [kN/rad]
+    dirn: np.ndarray    # (1, -x): heave force and pitch moment per kN of lift
+    flow: np.ndarray    # eq. 17 linearised, over (x3, dx3, x5, dx5); zero without flow terms
+
+
+def _loop_foils(vessel, speed, g):
+    out = []
+    for tag, foil, k in (("tf", vessel.tfoil, g[0:3]), ("fl", vessel.flaps, g[3:6])):
+        if foil is None:
+            continue
+        gain = lift_coefficient(foil.area, foil.cl_alpha, speed) * foil.lift_scale
+        flow = (np.array([0.0, 1.0 / speed, 1.0, -foil.x / speed]) if foil.flow_terms
+                else np.zeros(4))
+        out.append(_LoopFoil(tag, foil.feedback_sign, *map(float, k), gain,
+                             np.array([1.0, -foil.x]), flow))
+    return out
+
+
+def _state_names(foils, sampled):
+    """Loop states beyond the plant's (x3, dx3, x5, dx5): the applied angle of each foil
+    (sampled loop only), an integrator per foil with Ki != 0, a derivative-filter state
+    per foil with Kd != 0 and, sampled, the previous WVA for the derivative."""
+    names = ["x3", "dx3", "x5", "dx5"]
+    if sampled:
+        names += [f"{f.tag}_angle" for f in foils]
+    names += [f"{f.tag}_int" for f in foils if f.ki]
+    names += [f"{f.tag}_der" for f in foils if f.kd]
+    if sampled and any(f.kd for f in foils):
+        names.append("e_prev")
+    return {n: j for j, n in enumerate(names)}
+
+
+def _outputs(e, x, angle, foils):
+    y = dict.fromkeys(OUTPUTS, 0.0)
+    y.update(wva_ms2=e, heave_m=x[0], pitch_rad=x[2])
+    for f in foils:
+        y[f"{f.tag}_angle_rad"] = angle[f.tag]
+        y[f"{f.tag}_lift_kn"] = f.gain * (angle[f.tag] - f.flow @ x)
+        if f.tag == "tf":
+            y["tf_aoa_rad"] = angle[f.tag] - f.flow @ x
+    return np.array([y[k] for k in OUTPUTS])
+
+
+def _sampled_step(xi, f_out, f_mid, *, idx, foils, plant, pid_tf, dt):
+    """One step k -> k+1 of the kernel's loop, linearised (see ``optiride.reference``):
+    WVA from the state and the applied angles, the PIDs' commands become the next
+    angles, the plant advances under the wave force at t_k + dt/2 and the held lift."""
+    ad, bd, c_wva, d_wva = plant
+    x = xi[:4]
+    angle = {f.tag: xi[idx[f"{f.tag}_angle"]] for f in foils}
+    f_act = sum((f.dirn * f.gain * (angle[f.tag] - f.flow @ x) for f in foils), np.zeros(2))
+    e = c_wva @ x + d_wva @ (f_out + f_act)
+    new = np.zeros_like(xi)
+    for f in foils:
+        integ = xi[idx[f"{f.tag}_int"]] if f.ki else 0.0
+        der = 0.0
+        if f.kd:
+            der = (pid_tf * xi[idx[f"{f.tag}_der"]] + f.kd * (e - xi[idx["e_prev"]])) / (pid_tf + dt)
+            new[idx[f"{f.tag}_der"]] = der
+        new[idx[f"{f.tag}_angle"]] = f.sign * (f.kp * e + integ + der)
+        if f.ki:
+            new[idx[f"{f.tag}_int"]] = integ + dt * f.ki * e
+    if "e_prev" in idx:
+        new[idx["e_prev"]] = e
+    new[:4] = ad @ x + bd @ (f_mid + f_act)
+    return new, _outputs(e, x, angle, foils)
+
+
+def _continuous_step(xi, f_out, f_mid, *, idx, foils, plant, pid_tf, dt=None):
+    """The time derivative of the ideal continuous loop. Each angle is
+    alpha = s (K0 e + Ki int - Kd/Tf der), K0 = Kp + Kd/Tf (der' = (e - der)/Tf), and
+    e = C x + D (F + f_act(alpha)) holds alpha: this algebraic loop is solved for e."""
+    a, b, c_wva, d_wva = plant
+    x = xi[:4]
+    e_free, loop_gain, rest = c_wva @ x + d_wva @ f_out, 0.0, {}
+    for f in foils:
+        k0 = f.sign * (f.kp + f.kd / pid_tf)
+        rest[f.tag] = f.sign * ((f.ki * xi[idx[f"{f.tag}_int"]] if f.ki else 0.0)
+                                - (f.kd / pid_tf * xi[idx[f"{f.tag}_der"]] if f.kd else 0.0))
+        push = f.gain * (d_wva @ f.dirn)   # WVA per rad of this foil's angle, directly
+        e_free += push * (rest[f.tag] - f.flow @ x)
+        loop_gain += push * k0
+    e = e_free / (1.0 - loop_gain)
+    angle = {f.tag: f.sign * (f.kp + f.kd / pid_tf) * e + rest[f.tag] for f in foils}
+    f_act = sum((f.dirn * f.gain * (angle[f.tag] - f.flow @ x) for f in foils), np.zeros(2))
+    new = np.zeros_like(xi)
+    for f in foils:
+        if f.ki:
+            new[idx[f"{f.tag}_int"]] = e
+        if f.kd:
+            new[idx[f"{f.tag}_der"]] = (e - xi[idx[f"{f.tag}_der"]]) / pid_tf
+    new[:4] = a @ x + b @ (f_mid + f_act)
+    return new, _outputs(e, x, angle, foils)
 
 
 def closed_loop(vessel, speed_kn, gains=None, pid=PIDStructure(), dt=None):
@@ -198,92 +293,24 @@ def closed_loop(vessel, speed_kn, gains=None, pid=PIDStructure(), dt=None):
 
     gains: 7 gains (``controllers.GAIN_COLUMNS``; the flaps' mean ``fl_mean_rad`` only
     shifts mean values and drops out), None for zero gains (actuators held fixed);
-    dt [s]: None for the continuous loop, else the kernel's sampled loop."""
+    dt [s]: None for the continuous loop, else the kernel's sampled loop. The step
+    functions are linear in (state, wave force), so the matrices are read off them
+    column by column."""
     g = np.zeros(N_GAINS) if gains is None else validate_gains(gains)[0]
     speed = knots_to_ms(speed_kn)
+    foils = _loop_foils(vessel, speed, g)
     a, b, c_wva, d_wva = ship_state_space(vessel.hull, vessel.wva_x)
-    foils = []  # (index 0 = T-foil / 1 = flaps, foil, (kp, ki, kd), gain, direction, flow)
-    for i, (foil, k) in enumerate(((vessel.tfoil, g[0:3]), (vessel.flaps, g[3:6]))):
-        if foil is not None:
-            foils.append((i, foil, k) + _foil_terms(foil, speed))
-    # States beyond the plant's four: [angle per foil (sampled only)], integrator per
-    # foil with Ki != 0, derivative-filter state per foil with Kd != 0, [previous WVA].
-    names = ["x3", "dx3", "x5", "dx5"]
-    if dt is not None:
-        names += [f"ang{i}" for i, *_ in foils]
-    names += [f"int{i}" for i, _, k, *_ in foils if k[1] != 0.0]
-    names += [f"der{i}" for i, _, k, *_ in foils if k[2] != 0.0]
-    if dt is not None and any(f"der{i}" in names for i, *_ in foils):
-        names.append("e_prev")
-    idx = {n: j for j, n in enumerate(names)}
-    tf = pid.derivative_filter_s
-    ad, bd = (a, b) if dt is None else zoh(a, b, dt)
-
-    def step(xi, f_out, f_mid):
-        """One step (sampled) or the derivative (continuous) of the loop: linear in its
-        arguments, so its matrices are read off unit vectors below."""
-        x = xi[:4]
-        new = np.zeros_like(xi)
-        y = np.zeros(len(OUTPUTS))
-        if dt is None:
-            # Continuous: alpha = s (K0 e + Ki int - Kd/Tf der), K0 = Kp + Kd/Tf, and
-            # e = C x + D (F + f_act(alpha)): solve this algebraic loop for e.
-            e0, de, parts = c_wva @ x + d_wva @ f_out, 0.0, {}
-            for i, foil, (kp, ki, kd), gain, dirn, flow in foils:
-                k0 = foil.feedback_sign * (kp + kd / tf)
-                rest = foil.feedback_sign * (ki * xi[idx[f"int{i}"]] if ki else 0.0)
-                rest -= foil.feedback_sign * (kd / tf * xi[idx[f"der{i}"]] if kd else 0.0)
-                push = d_wva @ dirn * gain
-                e0 += push * (rest - flow @ x)
-                de += push * k0
-                parts[i] = (k0, rest)
-            e = e0 / (1.0 - de)
-            angle = {i: parts[i][0] * e + parts[i][1] for i in parts}
-        else:
-            e = c_wva @ x + d_wva @ f_out
-            angle = {i: xi[idx[f"ang{i}"]] for i, *_ in foils}
-            for i, foil, k, gain, dirn, flow in foils:
-                e += d_wva @ dirn * gain * (angle[i] - flow @ x)
-        f_act = np.zeros(2)
-        for i, foil, (kp, ki, kd), gain, dirn, flow in foils:
-            lift = gain * (angle[i] - flow @ x)
-            f_act += dirn * lift
-            y[OUTPUTS.index(("tf" if i == 0 else "fl") + "_lift_kn")] = lift
-            if dt is None:
-                if ki:
-                    new[idx[f"int{i}"]] = e
-                if kd:
-                    new[idx[f"der{i}"]] = (e - xi[idx[f"der{i}"]]) / tf
-                continue
-            integ = xi[idx[f"int{i}"]] if ki else 0.0
-            der = 0.0
-            if kd:
-                der = (tf * xi[idx[f"der{i}"]] + kd * (e - xi[idx["e_prev"]])) / (tf + dt)
-                new[idx[f"der{i}"]] = der
-            new[idx[f"ang{i}"]] = foil.feedback_sign * (kp * e + integ + der)
-            if ki:
-                new[idx[f"int{i}"]] = integ + dt * ki * e
-        if "e_prev" in idx:
-            new[idx["e_prev"]] = e
-        new[:4] = ad @ x + bd @ (f_mid + f_act)
-        y[0], y[1], y[2] = e, x[0], x[2]
-        for i, foil, k, gain, dirn, flow in foils:
-            y[3 + i] = angle[i]
-            if i == 0:
-                y[5] = angle[i] - flow @ x
-        return new, y
-
-    n = len(names)
-    zero_f = np.zeros(2)
-    cols = [step(col, zero_f, zero_f) for col in np.eye(n)]
-    a_cl = np.array([c[0] for c in cols]).T
-    c_cl = np.array([c[1] for c in cols]).T
-    out = [step(np.zeros(n), col, zero_f) for col in np.eye(2)]
-    mid = [step(np.zeros(n), zero_f, col) for col in np.eye(2)]
-    b_out = np.array([o[0] for o in out]).T
-    d_cl = np.array([o[1] for o in out]).T
-    b_mid = np.array([m[0] for m in mid]).T
-    if dt is None:  # continuous: one wave-force input
+    idx = _state_names(foils, dt is not None)
+    if dt is None:
+        step, plant = _continuous_step, (a, b, c_wva, d_wva)
+    else:
+        step, plant = _sampled_step, zoh(a, b, dt) + (c_wva, d_wva)
+    kw = dict(idx=idx, foils=foils, plant=plant, pid_tf=pid.derivative_filter_s, dt=dt)
+    n, zero, zf = len(idx), np.zeros(len(idx)), np.zeros(2)
+    a_cl, c_cl = (np.array(m).T for m in zip(*(step(col, zf, zf, **kw) for col in np.eye(n))))
+    b_out, d_cl = (np.array(m).T for m in zip(*(step(zero, col, zf, **kw) for col in np.eye(2))))
+    b_mid = np.array([step(zero, zf, col, **kw)[0] for col in np.eye(2)]).T
+    if dt is None:  # continuous: F(t_k) and F(t_k + dt/2) are one and the same input
         b_out, b_mid = b_out + b_mid, np.zeros_like(b_mid)
     return LinearLoop(a_cl, b_out, b_mid, c_cl, d_cl, dt)
 
