@@ -19,8 +19,10 @@ Two forms:
 * ``dt`` [s]: the sampled loop exactly as the kernel steps it (the ZOH-discretised
   plant, the actuator force held over each step, the wave force sampled at t_k for the
   WVA and at t_k + dt/2 for the plant, the one-sample delay from WVA to actuator angle,
-  the discrete PID of ``optiride.controllers``), evaluated at z = exp(j omega dt). Its
-  mean square equals the expected time-domain mean square of the unsaturated kernel.
+  the discrete PID of ``optiride.controllers``), evaluated at z = exp(j omega dt). With
+  saturation, emergence and cavitation made inactive, the kernel's mean square WVA
+  matches it to within the statistical error of the record (tests/test_freqdomain.py);
+  the continuous form differs by up to ~6 % for a PID (the delay matters).
 
 Mean |WVA| is predicted for a Gaussian process, mean |a| = sqrt(2/pi) * rms.
 """
@@ -51,6 +53,7 @@ SYNTHESIS_BAND = (0.2, 12.0)
 
 
 def jw(omega_e):
+    """s = j omega [rad/s] as a complex array."""
     return 1j * np.asarray(omega_e, dtype=float)
 
 
@@ -333,11 +336,12 @@ def predict(vessel, condition, gains=None, pid=PIDStructure(), dt=None, n_freq=6
             band=SYNTHESIS_BAND):
     """Linear prediction of the WVA statistics in a ``SeaCondition``.
 
-    Returns a dict: ``wva_ms_m2s4`` mean square [m^2/s^4], ``wva_rms_ms2``,
+    Returns a dict: ``wva_mean_square_m2s4`` [m^2/s^4], ``wva_rms_ms2``,
     ``wva_mean_abs_ms2`` (Gaussian, sqrt(2/pi) rms) [m/s^2], ``wva_freq_rad_s``
     (sqrt(m2/m0), the simulator's jerk-based frequency), ``msi_pct`` (from mean |WVA|
     and that frequency), ``weighted_rms_ms2`` (eq. 12), ``msdv_ms15`` over the record
-    [m/s^1.5], each output's rms (``<name>_rms``), ``omega_e`` [rad/s] and
+    [m/s^1.5], the rms of each of ``OUTPUTS`` named as the simulator's metrics
+    (``tf_angle_rms_rad``, ``tf_aoa_rms_rad``, ``tf_lift_rms_kn``, ...), ``omega_e`` [rad/s] and
     ``wva_spectrum`` [m^2 s^-3 rad^-1], ``stable`` and ``approximations``.
     Raises ``ValueError`` when the closed loop is unstable.
     """
@@ -363,13 +367,14 @@ def predict(vessel, condition, gains=None, pid=PIDStructure(), dt=None, n_freq=6
     weighted_ms = np.trapezoid(np.abs(sickness_filter_response(w)) ** 2 * s_wva, w)
     rms = math.sqrt(m0)
     mean_abs = math.sqrt(2.0 / math.pi) * rms
-    out = {"wva_ms_m2s4": float(m0), "wva_rms_ms2": rms, "wva_mean_abs_ms2": mean_abs,
+    out = {"wva_mean_square_m2s4": float(m0), "wva_rms_ms2": rms, "wva_mean_abs_ms2": mean_abs,
            "wva_freq_rad_s": freq, "msi_pct": float(msi_percent(mean_abs, freq)),
            "weighted_rms_ms2": math.sqrt(weighted_ms),
            "msdv_ms15": math.sqrt(weighted_ms * c.duration_s),
            "omega_e": w, "wva_spectrum": s_wva, "stable": True}
-    for j, name in enumerate(OUTPUTS):
-        out[f"{name}_rms"] = float(math.sqrt(ms[j]))
+    for j, name in enumerate(OUTPUTS):  # e.g. tf_angle_rad -> tf_angle_rms_rad
+        base, unit = name.rsplit("_", 1)
+        out[f"{base}_rms_{unit}"] = float(math.sqrt(ms[j]))
     approx = ["linear: no saturation, emergence or cavitation; eq. 17 incidence linearised"]
     if note:
         approx.append(note)

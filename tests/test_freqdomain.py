@@ -144,11 +144,11 @@ def test_time_domain_matches_frequency_domain_in_the_linear_limit(case):
     ms = res.metrics["wva_rms_ms2"][0] ** 2
     mean, se = ms.mean(), ms.std(ddof=1) / math.sqrt(len(ms))
     pred = fd.predict(v, conds[0], g, dt=0.05)
-    rel = mean / pred["wva_ms_m2s4"] - 1
+    rel = mean / pred["wva_mean_square_m2s4"] - 1
     assert se / mean < 0.01
     assert abs(rel) < 0.05 and abs(rel) < 4 * se / mean
     if case == "moderate PID":
         tf_ms = (res.metrics["tf_angle_rms_rad"][0] ** 2).mean()
-        assert abs(tf_ms / pred["tf_angle_rad_rms"] ** 2 - 1) < 0.05
+        assert abs(tf_ms / pred["tf_angle_rms_rad"] ** 2 - 1) < 0.05
         # and the controller does something: 30 % less mean square than fixed actuators
-        assert pred["wva_ms_m2s4"] < 0.7 * fd.predict(v, conds[0], dt=0.05)["wva_ms_m2s4"]
+        assert pred["wva_mean_square_m2s4"] < 0.7 * fd.predict(v, conds[0], dt=0.05)["wva_mean_square_m2s4"]
