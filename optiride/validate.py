@@ -132,7 +132,7 @@ def format_table(rows):
         body.append((r["name"], r["unit"], f"{r['paper']:.4g}", f"{r['optiride']:.4g}", tol,
                      r["source"], "ok" if r["ok"] else "FAIL"))
     widths = [max(len(str(x[i])) for x in body + [head]) for i in range(len(head))]
-    widths[5] = min(widths[5], 60)
+    widths[5] = min(widths[5], 80)
     for x in [head] + body:
         lines.append("  ".join(str(c)[:widths[i]].ljust(widths[i]) for i, c in enumerate(x)))
     lines.insert(1, "  ".join("-" * w for w in widths))
