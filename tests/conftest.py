@@ -1,0 +1,54 @@
+"""Shared fixtures for the core tests (tests/test_core_*.py).
+
+Only session-scoped, read-only objects live here: the vessel is an immutable value
+and building it once keeps the suite fast. Helpers that compare metrics are fixtures
+too, so that test modules do not import from conftest.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from optiride.simulate import METRICS
+from optiride.vessel import default_vessel
+
+
+@pytest.fixture(scope="session")
+def ferry():
+    """The seed paper's 110 m ferry with T-foil and flaps (calibrated if the package
+    ships a calibration; the core tests derive every expected number from the vessel
+    they are given, so they hold for any calibration)."""
+    return default_vessel()
+
+
+@pytest.fixture(scope="session")
+def bare_ferry(ferry):
+    """The same hull without actuators (the paper's 'ship alone')."""
+    return ferry.without_actuators()
+
+
+def _metric_mismatches(a, b, rtol):
+    """Names of metrics whose values differ by more than rtol relative to the larger
+    magnitude (two exact zeros agree)."""
+    bad = []
+    for k in METRICS:
+        x, y = float(a[k]), float(b[k])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            bad.append((k, x, y, math.inf))
+            continue
+        scale = max(abs(x), abs(y))
+        if abs(x - y) > rtol * scale:
+            bad.append((k, x, y, abs(x - y) / scale))
+    return bad
+
+
+@pytest.fixture(scope="session")
+def assert_metrics_match():
+    """assert_metrics_match(a, b, rtol, label): every metric of METRICS agrees to rtol
+    (relative to the larger of the two magnitudes); the message lists each offender."""
+    def check(a, b, rtol, label=""):
+        bad = _metric_mismatches(a, b, rtol)
+        assert not bad, f"{label}: metrics differ beyond rtol={rtol:g}:\n" + "\n".join(
+            f"  {k}: {x!r} vs {y!r} (rel {r:.3g})" for k, x, y, r in bad)
+    return check
