@@ -35,6 +35,40 @@ def actuator_step(angle, command, rate_max, angle_min, angle_max, dt):
     return new
 
 
+# Cephes atan.c (S. L. Moshier), double precision: relative error about 1e-16.
+_ATAN_P = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
+           -7.500855792314704667340e01, -1.228866684490136173410e02,
+           -6.485021904942025371773e01)
+_ATAN_Q = (2.485846490142306297962e01, 1.650270098316988542046e02,
+           4.328810604912902668951e02, 4.853903996359136964868e02,
+           1.945506571482613964425e02)
+_T3P8 = 2.41421356237309504880
+_MOREBITS = 6.123233995736765886130e-17
+
+
+def atan(x):
+    """arctan(x) [rad]: Cephes' rational approximation with its range reduction
+    (|x| <= 0.66, 0.66-2.414, > 2.414), accurate to about 1 ulp.
+
+    Written with selects and two divisions rather than branches so that the compiled
+    kernel, which jits this very function, vectorises it cheaply; the reference uses it
+    too, so both take the same rounding."""
+    ax = abs(x)
+    big = ax > _T3P8
+    mid = (ax > 0.66) and not big
+    y = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
+    more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
+    # reduced argument t = -1/ax, (ax - 1)/(ax + 1) or ax, with one division
+    t_num = -1.0 if big else (ax - 1.0 if mid else ax)
+    t_den = ax if big else (ax + 1.0 if mid else 1.0)
+    t = t_num / t_den
+    z = t * t
+    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
+    q = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z + _ATAN_Q[4]
+    r = y + (t * (z * p / q) + t + more)
+    return r if x >= 0.0 else -r
+
+
 def effective_tfoil_angle(angle, pitch, heave_rate, pitch_rate, x_foil, speed):
     """Eq. 17: alpha_eff = alpha - x5 - atan((dx3 - x_foil dx5) / U) [rad].
 
@@ -43,7 +77,7 @@ def effective_tfoil_angle(angle, pitch, heave_rate, pitch_rate, x_foil, speed):
     rising through the water (dx3 - x dx5 > 0) sees the flow from above: less incidence.
     The OCR of eq. 17 is garbled; these signs follow from the conventions of eq. 1-2.
     """
-    return angle - pitch - math.atan((heave_rate - x_foil * pitch_rate) / speed)
+    return angle - pitch - atan((heave_rate - x_foil * pitch_rate) * (1.0 / speed))
 
 
 def lift_coefficient(area, cl_alpha, speed, rho=RHO_SEA):
@@ -76,16 +110,16 @@ def minus_cp_min(alpha, c0, c1, c2):
     return c0 + c1 * a + c2 * a * a
 
 
-#: Width of the logistic in the smooth cavitation variant [-, in units of Cp].
-CAVITATION_SMOOTH_WIDTH = 0.05
+#: Half-width of the smooth cavitation indicator's ramp [-, in units of Cp].
+CAVITATION_SMOOTH_WIDTH = 0.1
 
 
 def smooth_cavitation(margin):
-    """A smooth 0-1 cavitation indicator of margin = -Cp,min - sigma [-]:
-    0.5 (1 + z / sqrt(1 + z^2)), z = margin / w, w = CAVITATION_SMOOTH_WIDTH.
-
-    An algebraic sigmoid: 0.5 at the cavitation inception point, -> 1 when cavitating,
-    -> 0 with margin; differentiable everywhere (for gradient-free search it smooths the
+    """A smooth 0-1 cavitation indicator of margin = -Cp,min - sigma [-]: the C1
+    smoothstep 0.5 + 0.75 z - 0.25 z^3 of z = margin / w clipped to [-1, 1],
+    w = CAVITATION_SMOOTH_WIDTH. It is 0.5 at inception, 1 when cavitating by more than
+    w, 0 with a margin of w or more, and has no kinks (for the search it smooths the
     step of the cavitating-time fraction)."""
-    z = margin / CAVITATION_SMOOTH_WIDTH
-    return 0.5 * (1.0 + z / math.sqrt(1.0 + z * z))
+    z = margin * (1.0 / CAVITATION_SMOOTH_WIDTH)
+    z = 1.0 if z > 1.0 else (-1.0 if z < -1.0 else z)
+    return 0.5 + 0.75 * z - 0.25 * z * z * z

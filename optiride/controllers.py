@@ -69,6 +69,16 @@ def validate_gains(gains):
     return np.ascontiguousarray(g)
 
 
+def pid_coefficients(derivative_filter_s, tracking_time_s, dt):
+    """Coefficients of the sampled PID at step dt [s]: (a_d, b_d, k_t) with
+    D_k = a_d D_{k-1} + b_d Kd (e_k - e_{k-1})  (backward Euler of Kd s / (Tf s + 1)),
+    I_{k+1} = I_k + dt Ki e_k + k_t s (alpha_{k+1} - u_k)  (back-calculation, k_t = dt/Tt)."""
+    a_d = derivative_filter_s / (derivative_filter_s + dt)
+    b_d = 1.0 / (derivative_filter_s + dt)
+    k_t = dt / tracking_time_s
+    return a_d, b_d, k_t
+
+
 def pid_transfer_function(kp, ki, kd, derivative_filter_s):
     """Continuous PID with derivative filter, C(s) = Kp + Ki/s + Kd s/(Tf s + 1), as
     (num, den) coefficient lists in descending powers of s."""

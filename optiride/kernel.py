@@ -1,15 +1,18 @@
 """The compiled closed-loop kernel: the loop of ``optiride.reference``, stepped over a
 chunk of candidates at once.
 
-Array layout (the contract of ``optiride.simulate``): ``gains[n_candidates, 7]``;
+Array layout (the contract of ``optiride.simulate``): ``gains[n_candidates, 7]``
+(n_candidates a multiple of ``CHUNK``: the caller pads);
 open-loop inputs over time ``[n_steps]`` (shared by all candidates: common random
 numbers); outputs ``acc[n_candidates, N_ACC]`` (running sums over the scored record,
 finalised into metrics by ``optiride.simulate``) and ``diverged[n_candidates]``.
 Candidates are split into chunks of ``CHUNK``; chunks run in parallel (numba prange),
 and inside a chunk the innermost loop runs over candidates, structure-of-arrays, so
 that it vectorises. The arithmetic is that of ``optiride.actuators`` inlined; the
-T-foil's arctan is Cephes' double-precision rational approximation (``_atan``), which
-vectorises where libm's does not.
+T-foil's arctan is ``optiride.actuators.atan`` (Cephes' double-precision rational
+approximation), which vectorises where libm's does not. Every operation that feeds back
+into the dynamics is written in the same order as in the reference, so that the two
+agree to rounding even where saturation makes the closed loop sensitive.
 """
 
 from __future__ import annotations
@@ -20,7 +23,8 @@ import numba
 import numpy as np
 
 from .constants import G, P_ATM_KPA, P_VAPOUR_KPA, RHO_SEA
-from .actuators import CAVITATION_SMOOTH_WIDTH
+from .actuators import CAVITATION_SMOOTH_WIDTH, atan
+from .controllers import pid_coefficients as pid_coefficients_py
 from .reference import DIVERGENCE_WVA
 
 CHUNK = 64
@@ -36,30 +40,8 @@ HIST_SIGNALS = ("wva_ms2", "weighted_wva_ms2", "heave_m", "pitch_rad", "tf_angle
                 "tf_aoa_rad", "tf_lift_kn", "tf_submergence_m", "fl_angle_rad", "fl_lift_kn",
                 "fl_submergence_m")
 
-_P0, _P1, _P2, _P3, _P4 = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
-                           -7.500855792314704667340e01, -1.228866684490136173410e02,
-                           -6.485021904942025371773e01)
-_Q0, _Q1, _Q2, _Q3, _Q4 = (2.485846490142306297962e01, 1.650270098316988542046e02,
-                           4.328810604912902668951e02, 4.853903996359136964868e02,
-                           1.945506571482613964425e02)
-_T3P8 = 2.41421356237309504880
-_MOREBITS = 6.123233995736765886130e-17
-
-
-@numba.njit(inline="always", cache=True)
-def _atan(x):
-    """arctan(x) [rad], Cephes atan.c (double precision, relative error ~1e-16)."""
-    ax = abs(x)
-    big = ax > _T3P8
-    mid = (ax > 0.66) and not big
-    y = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
-    more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
-    t = -1.0 / (ax if big else 1.0) if big else ((ax - 1.0) / (ax + 1.0) if mid else ax)
-    z = t * t
-    p = (((_P0 * z + _P1) * z + _P2) * z + _P3) * z + _P4
-    q = ((((z + _Q0) * z + _Q1) * z + _Q2) * z + _Q3) * z + _Q4
-    r = y + (t * (z * p / q) + t + more)
-    return r if x >= 0.0 else -r
+_atan = numba.njit(inline="always", cache=True, error_model="numpy")(atan)
+pid_coefficients = numba.njit(inline="always", cache=True)(pid_coefficients_py)
 
 
 @numba.njit(cache=True)
@@ -71,198 +53,211 @@ def atan_array(x):
     return out
 
 
-@numba.njit(parallel=True, cache=True)
-def run_batch(gains, ad, bd, c_wva, d_wva, force_out, force_mid, eta_tf, eta_fl, foils,
-              sick_ad, sick_bd, sick_c, sick_d, dt, speed, n_transient, tf_filter, tracking,
-              acc_out, diverged_out, record, hist):
-    """Simulate every candidate (see the module doc); ``foils[2, 12]`` rows T-foil,
-    flaps with columns ``FOIL_FIELDS``. With ``record`` true, ``hist[n_signals, n_steps,
-    n_candidates]`` receives the signals ``HIST_SIGNALS``."""
-    n = gains.shape[0]
-    n_steps = force_out.shape[0]
-    ns = sick_ad.shape[0]
-    n_chunks = (n + CHUNK - 1) // CHUNK
-    sigma_num = P_ATM_KPA - P_VAPOUR_KPA
-    rho_g = RHO_SEA * G
-    q_dyn = 0.5 * RHO_SEA * speed * speed
-    inv_w = 1.0 / CAVITATION_SMOOTH_WIDTH
-    deg = 180.0 / math.pi
-    inv_dt = 1.0 / dt
-    inv_u = 1.0 / speed
-    d_den = 1.0 / (tf_filter + dt)
-    inv_tt = 1.0 / tracking
-    tf_on = foils[0, 0] > 0.5
-    fl_on = foils[1, 0] > 0.5
-    tf_g, tf_x, tf_h0, tf_lo, tf_hi, tf_r = foils[0, 1], foils[0, 2], foils[0, 3], foils[0, 4], foils[0, 5], foils[0, 6] * dt
-    tf_flow, tf_s, tf_c0, tf_c1, tf_c2 = foils[0, 7] > 0.5, foils[0, 8], foils[0, 9], foils[0, 10], foils[0, 11]
-    fl_g, fl_x, fl_h0, fl_lo, fl_hi, fl_r = foils[1, 1], foils[1, 2], foils[1, 3], foils[1, 4], foils[1, 5], foils[1, 6] * dt
-    fl_flow, fl_s, fl_c0, fl_c1, fl_c2 = foils[1, 7] > 0.5, foils[1, 8], foils[1, 9], foils[1, 10], foils[1, 11]
-    tf_rtol = tf_r * (1.0 - 1e-9)
-    fl_rtol = fl_r * (1.0 - 1e-9)
-    eps = 1e-12
-    for c in numba.prange(n_chunks):
-        lo = c * CHUNK
-        m = min(CHUNK, n - lo)
-        x0 = np.zeros(m)
-        x1 = np.zeros(m)
-        x2 = np.zeros(m)
-        x3 = np.zeros(m)
-        z = np.zeros((ns, m))
-        znew = np.zeros(ns)
-        a_tf = np.zeros(m)
-        a_fl = np.zeros(m)
-        i_tf = np.zeros(m)
-        i_fl = np.zeros(m)
-        d_tf = np.zeros(m)
-        d_fl = np.zeros(m)
-        e_prev = np.zeros(m)
-        dead = np.zeros(m, dtype=np.bool_)
-        acc = np.zeros((N_ACC, m))
-        g = gains[lo:lo + m]
-        for j in range(m):
-            a_tf[j] = min(max(0.0, tf_lo), tf_hi)
-            a_fl[j] = min(max(g[j, 6], fl_lo), fl_hi)
-        for k in range(n_steps):
-            fo0 = force_out[k, 0]
-            fo1 = force_out[k, 1]
-            fm0 = force_mid[k, 0]
-            fm1 = force_mid[k, 1]
-            etf = eta_tf[k]
-            efl = eta_fl[k]
-            scored = k >= n_transient
-            jerk_ok = k > n_transient
-            for j in range(m):
-                if dead[j]:
-                    continue
-                h3 = x0[j]
-                v3 = x1[j]
-                h5 = x2[j]
-                v5 = x3[j]
-                # --- T-foil: submergence, eq. 17 incidence, eq. 15 lift
-                htf = tf_h0 + etf - (h3 - tf_x * h5)
-                aoa_tf = a_tf[j]
-                if tf_flow:
-                    aoa_tf = aoa_tf - h5 - _atan((v3 - tf_x * v5) * inv_u)
-                l_tf = tf_g * aoa_tf if (tf_on and htf > 0.0) else 0.0
-                # --- flaps
-                hfl = fl_h0 + efl - (h3 - fl_x * h5)
-                aoa_fl = a_fl[j]
-                if fl_flow:
-                    aoa_fl = aoa_fl - h5 - _atan((v3 - fl_x * v5) * inv_u)
-                l_fl = fl_g * aoa_fl if (fl_on and hfl > 0.0) else 0.0
-                fa3 = l_tf + l_fl
-                fa5 = -tf_x * l_tf - fl_x * l_fl
-                wva = (c_wva[0] * h3 + c_wva[1] * v3 + c_wva[2] * h5 + c_wva[3] * v5
-                       + d_wva[0] * (fo0 + fa3) + d_wva[1] * (fo1 + fa5))
-                if not abs(wva) < DIVERGENCE_WVA:
-                    dead[j] = True
-                    continue
-                # --- eq. 12 sickness filter
-                aw = sick_d * wva
-                for r in range(ns):
-                    aw += sick_c[r] * z[r, j]
-                for r in range(ns):
-                    s = sick_bd[r] * wva
-                    for q in range(ns):
-                        s += sick_ad[r, q] * z[q, j]
-                    znew[r] = s
-                for r in range(ns):
-                    z[r, j] = znew[r]
-                # --- PIDs and actuators
-                gj0 = g[j, 0]
-                de = wva - e_prev[j]
-                d_tf[j] = (tf_filter * d_tf[j] + g[j, 2] * de) * d_den
-                cmd = tf_s * (g[j, 0] * wva + i_tf[j] + d_tf[j])
-                old_tf = a_tf[j]
-                stp = min(max(cmd - old_tf, -tf_r), tf_r)
-                new_tf = min(max(old_tf + stp, tf_lo), tf_hi)
-                i_tf[j] += dt * (g[j, 1] * wva + tf_s * (new_tf - cmd) * inv_tt)
-                d_fl[j] = (tf_filter * d_fl[j] + g[j, 5] * de) * d_den
-                cmd_fl = g[j, 6] + fl_s * (g[j, 3] * wva + i_fl[j] + d_fl[j])
-                old_fl = a_fl[j]
-                stp = min(max(cmd_fl - old_fl, -fl_r), fl_r)
-                new_fl = min(max(old_fl + stp, fl_lo), fl_hi)
-                i_fl[j] += dt * (g[j, 4] * wva + fl_s * (new_fl - cmd_fl) * inv_tt)
-                # --- metrics over the scored record
-                if scored:
-                    acc[A_ABS, j] += abs(wva)
-                    acc[A_SQ, j] += wva * wva
-                    acc[A_AW2, j] += aw * aw
-                    if jerk_ok:
-                        jk = de * inv_dt
-                        acc[A_JERK2, j] += jk * jk
-                    if tf_on:
-                        rt = (new_tf - old_tf) * inv_dt
-                        acc[A_TF + 0, j] += old_tf
-                        acc[A_TF + 1, j] += old_tf * old_tf
-                        acc[A_TF + 2, j] += rt * rt
-                        if new_tf >= tf_hi - eps or new_tf <= tf_lo + eps:
-                            acc[A_TF + 3, j] += 1.0
-                        if abs(new_tf - old_tf) >= tf_rtol:
-                            acc[A_TF + 4, j] += 1.0
-                        acc[A_TF + 5, j] += l_tf * l_tf
-                        if htf > 0.0:
-                            sig = (sigma_num + rho_g * htf) / q_dyn
-                            ad_ = abs(aoa_tf) * deg
-                            mg = tf_c0 + tf_c1 * ad_ + tf_c2 * ad_ * ad_ - sig
-                            if mg > 0.0:
-                                acc[A_TF + 7, j] += 1.0
-                            zz = mg * inv_w
-                            acc[A_TF + 8, j] += 0.5 * (1.0 + zz / math.sqrt(1.0 + zz * zz))
-                        else:
-                            acc[A_TF + 6, j] += 1.0
-                        acc[A_TF + 9, j] += aoa_tf
-                        acc[A_TF + 10, j] += aoa_tf * aoa_tf
-                        if abs(aoa_tf) > acc[A_TF + 11, j]:
-                            acc[A_TF + 11, j] = abs(aoa_tf)
-                    if fl_on:
-                        rt = (new_fl - old_fl) * inv_dt
-                        acc[A_FL + 0, j] += old_fl
-                        acc[A_FL + 1, j] += old_fl * old_fl
-                        acc[A_FL + 2, j] += rt * rt
-                        if new_fl >= fl_hi - eps or new_fl <= fl_lo + eps:
-                            acc[A_FL + 3, j] += 1.0
-                        if abs(new_fl - old_fl) >= fl_rtol:
-                            acc[A_FL + 4, j] += 1.0
-                        acc[A_FL + 5, j] += l_fl * l_fl
-                        if hfl > 0.0:
-                            sig = (sigma_num + rho_g * hfl) / q_dyn
-                            ad_ = abs(aoa_fl) * deg
-                            mg = fl_c0 + fl_c1 * ad_ + fl_c2 * ad_ * ad_ - sig
-                            if mg > 0.0:
-                                acc[A_FL + 7, j] += 1.0
-                            zz = mg * inv_w
-                            acc[A_FL + 8, j] += 0.5 * (1.0 + zz / math.sqrt(1.0 + zz * zz))
-                        else:
-                            acc[A_FL + 6, j] += 1.0
-                if record:
-                    col = lo + j
-                    hist[0, k, col] = wva
-                    hist[1, k, col] = aw
-                    hist[2, k, col] = h3
-                    hist[3, k, col] = h5
-                    hist[4, k, col] = old_tf
-                    hist[5, k, col] = aoa_tf
-                    hist[6, k, col] = l_tf
-                    hist[7, k, col] = htf
-                    hist[8, k, col] = old_fl
-                    hist[9, k, col] = l_fl
-                    hist[10, k, col] = hfl
-                a_tf[j] = new_tf
-                a_fl[j] = new_fl
-                e_prev[j] = wva
-                # --- plant: one ZOH step
-                u0 = fm0 + fa3
-                u1 = fm1 + fa5
-                n0 = ad[0, 0] * h3 + ad[0, 1] * v3 + ad[0, 2] * h5 + ad[0, 3] * v5 + bd[0, 0] * u0 + bd[0, 1] * u1
-                n1 = ad[1, 0] * h3 + ad[1, 1] * v3 + ad[1, 2] * h5 + ad[1, 3] * v5 + bd[1, 0] * u0 + bd[1, 1] * u1
-                n2 = ad[2, 0] * h3 + ad[2, 1] * v3 + ad[2, 2] * h5 + ad[2, 3] * v5 + bd[2, 0] * u0 + bd[2, 1] * u1
-                n3 = ad[3, 0] * h3 + ad[3, 1] * v3 + ad[3, 2] * h5 + ad[3, 3] * v5 + bd[3, 0] * u0 + bd[3, 1] * u1
-                x0[j] = n0
-                x1[j] = n1
-                x2[j] = n2
-                x3[j] = n3
-        for j in range(m):
-            diverged_out[lo + j] = dead[j]
-            for a in range(N_ACC):
-                acc_out[lo + j, a] = acc[a, j]
+# Rows of the per-chunk buffer: plant states 0-3, actuator and controller states, the
+# eq. 12 filter states, the accumulators, the gains.
+S_ATF, S_AFL, S_ITF, S_IFL, S_DTF, S_DFL, S_EPREV, S_DEAD, S_Z = 4, 5, 6, 7, 8, 9, 10, 11, 12
+N_STATE = S_Z + 6
+R_ACC = N_STATE
+R_G = R_ACC + N_ACC
+N_BUF = R_G + 7
+
+
+def _make_kernel(record, tf_flow_terms, fl_flow_terms):
+    """Build one variant of the kernel. The flags are compile-time constants: the
+    history stores are compiled out of the fast variant, and a foil without eq. 17's
+    flow terms costs no arctan."""
+    RECORD, TF_FLOW, FL_FLOW = bool(record), bool(tf_flow_terms), bool(fl_flow_terms)
+
+    @numba.njit(parallel=True, cache=True, error_model="numpy")
+    def run_batch(gains, ad, bd, c_wva, d_wva, force_out, force_mid, eta_tf, eta_fl, foils,
+                  sick_ad, sick_bd, sick_c, sick_d, dt, speed, n_transient, tf_filter,
+                  tracking, acc_out, diverged_out, hist):
+        """Simulate every candidate (see the module doc). ``foils[2, 12]``: rows T-foil,
+        flaps, columns ``FOIL_FIELDS``; ``sick_ad``: eq. 12 in real modal form, three
+        2x2 diagonal blocks (made by ``optiride.simulate.modal_filter``). With
+        recording, ``hist[n_signals, n_steps, n_candidates]`` receives ``HIST_SIGNALS``.
+        The accumulators sum from the start and are zeroed when the scored record
+        begins (the jerk one step later: it is a difference within the record)."""
+        n = gains.shape[0]
+        n_steps = force_out.shape[0]
+        n_chunks = n // CHUNK
+        q_dyn = 0.5 * RHO_SEA * speed * speed
+        sig0 = (P_ATM_KPA - P_VAPOUR_KPA) / q_dyn          # sigma = sig0 + sig1 h
+        sig1 = RHO_SEA * G / q_dyn
+        inv_w = 1.0 / CAVITATION_SMOOTH_WIDTH
+        deg = 180.0 / math.pi
+        inv_u = 1.0 / speed
+        d_a, d_b, k_t = pid_coefficients(tf_filter, tracking, dt)
+        # Absent foils have zero lift gain; their metrics are zeroed by the caller.
+        tf_g = foils[0, 1] if foils[0, 0] > 0.5 else 0.0
+        fl_g = foils[1, 1] if foils[1, 0] > 0.5 else 0.0
+        tf_x, tf_h0, tf_lo, tf_hi, tf_r = foils[0, 2], foils[0, 3], foils[0, 4], foils[0, 5], foils[0, 6] * dt
+        fl_x, fl_h0, fl_lo, fl_hi, fl_r = foils[1, 2], foils[1, 3], foils[1, 4], foils[1, 5], foils[1, 6] * dt
+        tf_s, fl_s = foils[0, 8], foils[1, 8]
+        # -Cp,min - sigma = cc + |alpha| (c1 + c2 |alpha|) - sig1 h, alpha in rad
+        tf_cc, tf_c1, tf_c2 = foils[0, 9] - sig0, foils[0, 10] * deg, foils[0, 11] * deg * deg
+        fl_cc, fl_c1, fl_c2 = foils[1, 9] - sig0, foils[1, 10] * deg, foils[1, 11] * deg * deg
+        tf_rtol, fl_rtol = tf_r * (1.0 - 1e-9), fl_r * (1.0 - 1e-9)
+        tf_hie, tf_loe = tf_hi - 1e-12, tf_lo + 1e-12
+        fl_hie, fl_loe = fl_hi - 1e-12, fl_lo + 1e-12
+        cw0, cw1, cw2, cw3, dw0, dw1 = c_wva[0], c_wva[1], c_wva[2], c_wva[3], d_wva[0], d_wva[1]
+        a00, a01, a02, a03 = ad[0, 0], ad[0, 1], ad[0, 2], ad[0, 3]
+        a10, a11, a12, a13 = ad[1, 0], ad[1, 1], ad[1, 2], ad[1, 3]
+        a20, a21, a22, a23 = ad[2, 0], ad[2, 1], ad[2, 2], ad[2, 3]
+        a30, a31, a32, a33 = ad[3, 0], ad[3, 1], ad[3, 2], ad[3, 3]
+        b00, b01, b10, b11 = bd[0, 0], bd[0, 1], bd[1, 0], bd[1, 1]
+        b20, b21, b30, b31 = bd[2, 0], bd[2, 1], bd[3, 0], bd[3, 1]
+        s00, s01, s10, s11 = sick_ad[0, 0], sick_ad[0, 1], sick_ad[1, 0], sick_ad[1, 1]
+        s22, s23, s32, s33 = sick_ad[2, 2], sick_ad[2, 3], sick_ad[3, 2], sick_ad[3, 3]
+        s44, s45, s54, s55 = sick_ad[4, 4], sick_ad[4, 5], sick_ad[5, 4], sick_ad[5, 5]
+        q0, q1, q2, q3, q4, q5 = sick_bd[0], sick_bd[1], sick_bd[2], sick_bd[3], sick_bd[4], sick_bd[5]
+        o0, o1, o2, o3, o4, o5 = sick_c[0], sick_c[1], sick_c[2], sick_c[3], sick_c[4], sick_c[5]
+        for c in numba.prange(n_chunks):
+            lo = c * CHUNK
+            # One flat buffer per chunk, rows of CHUNK candidates at compile-time offsets,
+            # so that the compiler sees no aliasing and vectorises the candidate loop.
+            b = np.zeros(N_BUF * CHUNK)
+            for j in range(CHUNK):
+                for r in range(7):
+                    b[(R_G + r) * CHUNK + j] = gains[lo + j, r]
+                b[S_ATF * CHUNK + j] = min(max(0.0, tf_lo), tf_hi)
+                b[S_AFL * CHUNK + j] = min(max(b[(R_G + 6) * CHUNK + j], fl_lo), fl_hi)
+            for k in range(n_steps):
+                if k == n_transient:
+                    for r in range(R_ACC * CHUNK, R_G * CHUNK):
+                        b[r] = 0.0
+                if k == n_transient + 1:
+                    for j in range(CHUNK):
+                        b[(R_ACC + A_JERK2) * CHUNK + j] = 0.0
+                fo0 = force_out[k, 0]
+                fo1 = force_out[k, 1]
+                fm0 = force_mid[k, 0]
+                fm1 = force_mid[k, 1]
+                etf = eta_tf[k]
+                efl = eta_fl[k]
+                for j in range(CHUNK):
+                    h3 = b[0 * CHUNK + j]
+                    v3 = b[1 * CHUNK + j]
+                    h5 = b[2 * CHUNK + j]
+                    v5 = b[3 * CHUNK + j]
+                    old_tf = b[S_ATF * CHUNK + j]
+                    old_fl = b[S_AFL * CHUNK + j]
+                    # --- foils: submergence, eq. 17 incidence, eq. 15 lift (0 out of water)
+                    htf = tf_h0 + etf - (h3 - tf_x * h5)
+                    aoa_tf = (old_tf - h5 - _atan((v3 - tf_x * v5) * inv_u)) if TF_FLOW else old_tf
+                    l_tf = tf_g * aoa_tf if htf > 0.0 else 0.0
+                    hfl = fl_h0 + efl - (h3 - fl_x * h5)
+                    aoa_fl = (old_fl - h5 - _atan((v3 - fl_x * v5) * inv_u)) if FL_FLOW else old_fl
+                    l_fl = fl_g * aoa_fl if hfl > 0.0 else 0.0
+                    # an upward force at x gives the pitch moment -x F (x5 bow down +)
+                    fa3 = l_tf + l_fl
+                    fa5 = -tf_x * l_tf - fl_x * l_fl
+                    # --- WVA (eq. 14) from the state and the total force at t_k
+                    wva = (cw0 * h3 + cw1 * v3 + cw2 * h5 + cw3 * v5
+                           + dw0 * (fo0 + fa3) + dw1 * (fo1 + fa5))
+                    # a diverged candidate is flagged; its lanes run on harmlessly
+                    dead = b[S_DEAD * CHUNK + j] > 0.5 or not abs(wva) < DIVERGENCE_WVA
+                    b[S_DEAD * CHUNK + j] = 1.0 if dead else 0.0
+                    # --- eq. 12 sickness filter (modal form: three 2x2 blocks)
+                    z0 = b[(S_Z + 0) * CHUNK + j]
+                    z1 = b[(S_Z + 1) * CHUNK + j]
+                    z2 = b[(S_Z + 2) * CHUNK + j]
+                    z3 = b[(S_Z + 3) * CHUNK + j]
+                    z4 = b[(S_Z + 4) * CHUNK + j]
+                    z5 = b[(S_Z + 5) * CHUNK + j]
+                    aw = sick_d * wva + o0 * z0 + o1 * z1 + o2 * z2 + o3 * z3 + o4 * z4 + o5 * z5
+                    b[(S_Z + 0) * CHUNK + j] = s00 * z0 + s01 * z1 + q0 * wva
+                    b[(S_Z + 1) * CHUNK + j] = s10 * z0 + s11 * z1 + q1 * wva
+                    b[(S_Z + 2) * CHUNK + j] = s22 * z2 + s23 * z3 + q2 * wva
+                    b[(S_Z + 3) * CHUNK + j] = s32 * z2 + s33 * z3 + q3 * wva
+                    b[(S_Z + 4) * CHUNK + j] = s44 * z4 + s45 * z5 + q4 * wva
+                    b[(S_Z + 5) * CHUNK + j] = s54 * z4 + s55 * z5 + q5 * wva
+                    # --- PIDs (derivative filter, back-calculation) and actuators
+                    de = wva - b[S_EPREV * CHUNK + j]
+                    dtf = d_a * b[S_DTF * CHUNK + j] + d_b * b[(R_G + 2) * CHUNK + j] * de
+                    cmd = tf_s * (b[(R_G + 0) * CHUNK + j] * wva + b[S_ITF * CHUNK + j] + dtf)
+                    new_tf = min(max(old_tf + min(max(cmd - old_tf, -tf_r), tf_r), tf_lo), tf_hi)
+                    b[S_ITF * CHUNK + j] += dt * b[(R_G + 1) * CHUNK + j] * wva + k_t * tf_s * (new_tf - cmd)
+                    b[S_DTF * CHUNK + j] = dtf
+                    dfl = d_a * b[S_DFL * CHUNK + j] + d_b * b[(R_G + 5) * CHUNK + j] * de
+                    cmd = b[(R_G + 6) * CHUNK + j] + fl_s * (b[(R_G + 3) * CHUNK + j] * wva + b[S_IFL * CHUNK + j] + dfl)
+                    new_fl = min(max(old_fl + min(max(cmd - old_fl, -fl_r), fl_r), fl_lo), fl_hi)
+                    b[S_IFL * CHUNK + j] += dt * b[(R_G + 4) * CHUNK + j] * wva + k_t * fl_s * (new_fl - cmd)
+                    b[S_DFL * CHUNK + j] = dfl
+                    # --- running sums for the metrics
+                    b[(R_ACC + A_ABS) * CHUNK + j] += abs(wva)
+                    b[(R_ACC + A_SQ) * CHUNK + j] += wva * wva
+                    b[(R_ACC + A_AW2) * CHUNK + j] += aw * aw
+                    b[(R_ACC + A_JERK2) * CHUNK + j] += de * de
+                    rt = new_tf - old_tf
+                    b[(R_ACC + A_TF + 0) * CHUNK + j] += old_tf
+                    b[(R_ACC + A_TF + 1) * CHUNK + j] += old_tf * old_tf
+                    b[(R_ACC + A_TF + 2) * CHUNK + j] += rt * rt
+                    b[(R_ACC + A_TF + 3) * CHUNK + j] += 1.0 if (new_tf >= tf_hie or new_tf <= tf_loe) else 0.0
+                    b[(R_ACC + A_TF + 4) * CHUNK + j] += 1.0 if abs(rt) >= tf_rtol else 0.0
+                    b[(R_ACC + A_TF + 5) * CHUNK + j] += l_tf * l_tf
+                    wet = htf > 0.0
+                    b[(R_ACC + A_TF + 6) * CHUNK + j] += 0.0 if wet else 1.0
+                    aa = abs(aoa_tf)
+                    mg = tf_cc + aa * (tf_c1 + tf_c2 * aa) - sig1 * max(htf, 0.0)
+                    b[(R_ACC + A_TF + 7) * CHUNK + j] += 1.0 if (wet and mg > 0.0) else 0.0
+                    zz = min(max(mg * inv_w, -1.0), 1.0)
+                    b[(R_ACC + A_TF + 8) * CHUNK + j] += (0.5 + zz * (0.75 - 0.25 * zz * zz)) if wet else 0.0
+                    b[(R_ACC + A_TF + 9) * CHUNK + j] += aoa_tf
+                    b[(R_ACC + A_TF + 10) * CHUNK + j] += aoa_tf * aoa_tf
+                    b[(R_ACC + A_TF + 11) * CHUNK + j] = max(b[(R_ACC + A_TF + 11) * CHUNK + j], aa)
+                    rt = new_fl - old_fl
+                    b[(R_ACC + A_FL + 0) * CHUNK + j] += old_fl
+                    b[(R_ACC + A_FL + 1) * CHUNK + j] += old_fl * old_fl
+                    b[(R_ACC + A_FL + 2) * CHUNK + j] += rt * rt
+                    b[(R_ACC + A_FL + 3) * CHUNK + j] += 1.0 if (new_fl >= fl_hie or new_fl <= fl_loe) else 0.0
+                    b[(R_ACC + A_FL + 4) * CHUNK + j] += 1.0 if abs(rt) >= fl_rtol else 0.0
+                    b[(R_ACC + A_FL + 5) * CHUNK + j] += l_fl * l_fl
+                    wet = hfl > 0.0
+                    b[(R_ACC + A_FL + 6) * CHUNK + j] += 0.0 if wet else 1.0
+                    aa = abs(aoa_fl)
+                    mg = fl_cc + aa * (fl_c1 + fl_c2 * aa) - sig1 * max(hfl, 0.0)
+                    b[(R_ACC + A_FL + 7) * CHUNK + j] += 1.0 if (wet and mg > 0.0) else 0.0
+                    zz = min(max(mg * inv_w, -1.0), 1.0)
+                    b[(R_ACC + A_FL + 8) * CHUNK + j] += (0.5 + zz * (0.75 - 0.25 * zz * zz)) if wet else 0.0
+                    if RECORD:
+                        col = lo + j
+                        hist[0, k, col] = wva
+                        hist[1, k, col] = aw
+                        hist[2, k, col] = h3
+                        hist[3, k, col] = h5
+                        hist[4, k, col] = old_tf
+                        hist[5, k, col] = aoa_tf
+                        hist[6, k, col] = l_tf
+                        hist[7, k, col] = htf
+                        hist[8, k, col] = old_fl
+                        hist[9, k, col] = l_fl
+                        hist[10, k, col] = hfl
+                    b[S_ATF * CHUNK + j] = new_tf
+                    b[S_AFL * CHUNK + j] = new_fl
+                    b[S_EPREV * CHUNK + j] = wva
+                    # --- plant: one ZOH step, wave force at mid-step, actuator force held
+                    u0 = fm0 + fa3
+                    u1 = fm1 + fa5
+                    b[0 * CHUNK + j] = a00 * h3 + a01 * v3 + a02 * h5 + a03 * v5 + b00 * u0 + b01 * u1
+                    b[1 * CHUNK + j] = a10 * h3 + a11 * v3 + a12 * h5 + a13 * v5 + b10 * u0 + b11 * u1
+                    b[2 * CHUNK + j] = a20 * h3 + a21 * v3 + a22 * h5 + a23 * v5 + b20 * u0 + b21 * u1
+                    b[3 * CHUNK + j] = a30 * h3 + a31 * v3 + a32 * h5 + a33 * v5 + b30 * u0 + b31 * u1
+            for j in range(CHUNK):
+                diverged_out[lo + j] = b[S_DEAD * CHUNK + j] > 0.5
+                for a in range(N_ACC):
+                    acc_out[lo + j, a] = b[(R_ACC + a) * CHUNK + j]
+
+    return run_batch
+
+
+_VARIANTS = {}
+
+
+def get_kernel(record, tf_flow_terms, fl_flow_terms):
+    """The compiled kernel variant for these flags (compiled, or loaded from numba's
+    on-disk cache, on first use)."""
+    key = (bool(record), bool(tf_flow_terms), bool(fl_flow_terms))
+    if key not in _VARIANTS:
+        _VARIANTS[key] = _make_kernel(*key)
+    return _VARIANTS[key]

@@ -25,7 +25,7 @@ import numpy as np
 
 from . import actuators as act
 from .comfort import msi_percent
-from .controllers import PIDStructure
+from .controllers import PIDStructure, pid_coefficients
 
 #: A run is declared diverged when |WVA| exceeds this [m/s^2] (about 100 g) or is not finite.
 DIVERGENCE_WVA = 1.0e3
@@ -38,67 +38,77 @@ def _foil_step(foil, angle, x3, dx3, x5, dx5, eta, speed):
         aoa = act.effective_tfoil_angle(angle, x5, dx3, dx5, foil.x, speed)
     else:
         aoa = angle
-    lift = foil.lift_gain * aoa if h > 0.0 else 0.0
+    lift = foil.lift_gain * aoa if (foil.present and h > 0.0) else 0.0
     return h, aoa, lift
 
 
+def _affine(row, values):
+    """sum_i row[i] * values[i], summed left to right (the kernel's order)."""
+    total = row[0] * values[0]
+    for r, v in zip(row[1:], values[1:]):
+        total = total + r * v
+    return total
+
+
 def simulate_one(prepared, gains_row, pid=PIDStructure()):
-    """Simulate one candidate; returns (metrics dict, diverged, histories dict).
+    """Simulate one candidate; returns (metrics dict or None if diverged, diverged,
+    histories dict of per-step arrays).
 
     gains_row: 7 gains in the order of ``optiride.controllers.GAIN_COLUMNS``.
     """
     p = prepared
     dt, speed = p.dt, p.speed
     tf_kp, tf_ki, tf_kd, fl_kp, fl_ki, fl_kd, fl_mean = (float(g) for g in gains_row)
-    foils = (("tf", p.tfoil, (tf_kp, tf_ki, tf_kd), 0.0), ("fl", p.flaps, (fl_kp, fl_ki, fl_kd), fl_mean))
-    tf_t, tt = pid.derivative_filter_s, pid.tracking_time_s
+    foils = (("tf", p.tfoil, (tf_kp, tf_ki, tf_kd), 0.0),
+             ("fl", p.flaps, (fl_kp, fl_ki, fl_kd), fl_mean))
+    a_d, b_d, k_t = pid_coefficients(pid.derivative_filter_s, pid.tracking_time_s, dt)
+    ad = [list(r) for r in p.ad]
+    bd = [list(r) for r in p.bd]
+    c_wva, d_wva = list(p.c_wva), list(p.d_wva)
 
-    x = np.zeros(4)
-    z = np.zeros(p.sick_ad.shape[0])
+    x = [0.0, 0.0, 0.0, 0.0]                      # x3, dx3, x5, dx5
+    z = np.zeros(p.sick_ad.shape[0])              # eq. 12 filter state
     angle = {name: min(max(u0, f.angle_min), f.angle_max) for name, f, _, u0 in foils}
     integ = {"tf": 0.0, "fl": 0.0}
     deriv = {"tf": 0.0, "fl": 0.0}
     e_prev = 0.0
     n = p.n_steps
-    keys = ["wva", "aw", "eta_cog"] + [f"{nm}_{q}" for nm in ("tf", "fl")
-                                       for q in ("angle", "new_angle", "h", "aoa", "lift")]
+    keys = ["wva", "aw"] + [f"{nm}_{q}" for nm in ("tf", "fl")
+                            for q in ("angle", "new_angle", "h", "aoa", "lift")]
     hist = {k: np.zeros(n) for k in keys}
-    diverged = False
     for k in range(n):
         x3, dx3, x5, dx5 = x
-        f_act = np.zeros(2)
-        state = {}
-        for name, foil, _, _ in foils:
-            if not foil.present:
-                continue
-            h, aoa, lift = _foil_step(foil, angle[name], x3, dx3, x5, dx5, foil.eta[k], speed)
-            state[name] = (h, aoa, lift)
-            # An upward force at x (ahead +) gives a bow-up pitch moment -x F (x5 bow down +).
-            f_act += np.array([lift, -foil.x * lift])
-        wva = float(p.c_wva @ x + p.d_wva @ (p.force_out[k] + f_act))
+        # 1. foils
+        state = {name: _foil_step(foil, angle[name], x3, dx3, x5, dx5, foil.eta[k], speed)
+                 for name, foil, _, _ in foils}
+        l_tf, l_fl = state["tf"][2], state["fl"][2]
+        # An upward force at x (ahead +) gives a bow-up pitch moment -x F (x5 bow down +).
+        f3 = l_tf + l_fl
+        f5 = -p.tfoil.x * l_tf - p.flaps.x * l_fl
+        # 2. WVA (eq. 14) from the state and the total force at t_k
+        wva = _affine(c_wva + d_wva, x + [p.force_out[k, 0] + f3, p.force_out[k, 1] + f5])
         if not abs(wva) < DIVERGENCE_WVA:
-            diverged = True
-            break
+            return None, True, hist
+        # 3. eq. 12 weighting
         aw = float(p.sick_c @ z + p.sick_d * wva)
         z = p.sick_ad @ z + p.sick_bd * wva
-        hist["wva"][k], hist["aw"][k], hist["eta_cog"][k] = wva, aw, p.eta_cog[k]
+        hist["wva"][k], hist["aw"][k] = wva, aw
+        # 4. controllers and actuators
         for name, foil, (kp, ki, kd), u0 in foils:
-            if not foil.present:
-                continue
             h, aoa, lift = state[name]
-            deriv[name] = (tf_t * deriv[name] + kd * (wva - e_prev)) / (tf_t + dt)
+            deriv[name] = a_d * deriv[name] + b_d * kd * (wva - e_prev)
             command = u0 + foil.sign * (kp * wva + integ[name] + deriv[name])
             new = act.actuator_step(angle[name], command, foil.rate_max, foil.angle_min,
                                     foil.angle_max, dt)
-            integ[name] += dt * (ki * wva + foil.sign * (new - command) / tt)
+            integ[name] += dt * ki * wva + k_t * foil.sign * (new - command)
             for q, v in (("angle", angle[name]), ("new_angle", new), ("h", h), ("aoa", aoa),
                          ("lift", lift)):
                 hist[f"{name}_{q}"][k] = v
             angle[name] = new
         e_prev = wva
-        x = p.ad @ x + p.bd @ (p.force_mid[k] + f_act)
-    if diverged:
-        return None, True, hist
+        # 5. plant: one ZOH step, wave force at mid-step, actuator force held
+        u = [p.force_mid[k, 0] + f3, p.force_mid[k, 1] + f5]
+        x = [_affine(ad[i] + bd[i], x + u) for i in range(4)]
     return _metrics_from_histories(p, hist), False, hist
 
 

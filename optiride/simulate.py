@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
+from scipy.linalg import cdf2rdf
 
 from . import kernel
 from .comfort import msi_percent
@@ -94,24 +95,52 @@ def finalise(acc, prepared):
     ms = a[:, kernel.A_SQ] / n
     m["wva_rms_ms2"] = np.sqrt(ms)
     with np.errstate(invalid="ignore", divide="ignore"):
-        w_fd = np.where(ms > 0, np.sqrt(a[:, kernel.A_JERK2] / (n - 1.0) / np.where(ms > 0, ms, 1.0)), 0.0)
+        # the kernel sums (WVA_k - WVA_k-1)^2: divide by dt^2 for the jerk
+        w_fd = np.where(ms > 0, np.sqrt(a[:, kernel.A_JERK2] / (dt * dt) / (n - 1.0)
+                                        / np.where(ms > 0, ms, 1.0)), 0.0)
     m["wva_freq_rad_s"] = 2.0 / dt * np.arcsin(np.minimum(1.0, w_fd * dt / 2.0))
     m["msdv_ms15"] = np.sqrt(a[:, kernel.A_AW2] * dt)
     for pre, base, foil in (("tf", kernel.A_TF, p.tfoil), ("fl", kernel.A_FL, p.flaps)):
         m[f"{pre}_angle_mean_rad"] = a[:, base] / n
         m[f"{pre}_angle_rms_rad"] = np.sqrt(a[:, base + 1] / n)
-        m[f"{pre}_rate_rms_rad_s"] = np.sqrt(a[:, base + 2] / n)
+        m[f"{pre}_rate_rms_rad_s"] = np.sqrt(a[:, base + 2] / n) / dt   # sums of (angle step)^2
         m[f"{pre}_frac_amp_limit"] = a[:, base + 3] / n
         m[f"{pre}_frac_rate_limit"] = a[:, base + 4] / n
         m[f"{pre}_lift_rms_kn"] = np.sqrt(a[:, base + 5] / n)
         m[f"{pre}_frac_emerged"] = a[:, base + 6] / n
         m[f"{pre}_frac_cavitating"] = a[:, base + 7] / n
         m[f"{pre}_cavitation_smooth"] = a[:, base + 8] / n
+        if not foil.present:
+            for k in list(m):
+                if k.startswith(pre + "_"):
+                    m[k] = np.zeros_like(m[k])
     m["tf_aoa_mean_rad"] = a[:, kernel.A_TF + 9] / n
     m["tf_aoa_rms_rad"] = np.sqrt(a[:, kernel.A_TF + 10] / n)
     m["tf_aoa_maxabs_rad"] = a[:, kernel.A_TF + 11].copy()
+    if not p.tfoil.present:
+        for k in ("tf_aoa_mean_rad", "tf_aoa_rms_rad", "tf_aoa_maxabs_rad"):
+            m[k] = np.zeros_like(m[k])
     m["msi_pct"] = msi_percent(m["wva_mean_abs_ms2"], np.maximum(m["wva_freq_rad_s"], 1e-6))
     return {k: m[k] for k in METRICS}
+
+
+def modal_filter(ad, bd, c):
+    """Similarity transform of a discrete filter to real block-diagonal (modal) form,
+    three 2x2 diagonal blocks for eq. 12's three complex pole pairs: the kernel's fast
+form. The output
+    sequence is the same up to rounding."""
+    w, v = np.linalg.eig(ad)
+    order = np.argsort(-np.abs(w.imag) + 1e-9 * np.arange(len(w)))  # keep pairs together
+    w, v = w[order], v[:, order]
+    wr, vr = cdf2rdf(w, v)
+    t_inv = np.linalg.inv(vr)
+    am = t_inv @ ad @ vr
+    blocks = np.zeros_like(am)
+    for i in range(0, am.shape[0], 2):
+        blocks[i:i + 2, i:i + 2] = am[i:i + 2, i:i + 2]
+    if am.shape != (6, 6) or np.abs(am - blocks).max() > 1e-12 * np.abs(am).max():
+        raise ValueError("sickness filter: expected three complex pole pairs (eq. 12)")
+    return np.ascontiguousarray(blocks), t_inv @ bd, c @ vr
 
 
 def run_kernel(prepared, gains, pid=PIDStructure(), record=False):
@@ -121,14 +150,18 @@ def run_kernel(prepared, gains, pid=PIDStructure(), record=False):
     The number of threads is numba's current setting (``numba.set_num_threads``)."""
     p = prepared
     n = gains.shape[0]
-    acc = np.zeros((n, kernel.N_ACC))
-    div = np.zeros(n, dtype=np.bool_)
-    hist = np.zeros((len(kernel.HIST_SIGNALS), p.n_steps, n) if record else (1, 1, 1))
-    kernel.run_batch(gains, p.ad, p.bd, p.c_wva, p.d_wva, p.force_out, p.force_mid,
-                     p.tfoil.eta, p.flaps.eta, _foil_table(p), p.sick_ad, p.sick_bd,
-                     p.sick_c, float(p.sick_d), p.dt, p.speed, p.n_transient,
-                     pid.derivative_filter_s, pid.tracking_time_s, acc, div, record, hist)
-    return acc, div, (hist if record else None)
+    n_pad = -(-n // kernel.CHUNK) * kernel.CHUNK     # whole chunks; padding rows are zeros
+    padded = np.zeros((n_pad, gains.shape[1]))
+    padded[:n] = gains
+    acc = np.zeros((n_pad, kernel.N_ACC))
+    div = np.zeros(n_pad, dtype=np.bool_)
+    hist = np.zeros((len(kernel.HIST_SIGNALS), p.n_steps, n_pad) if record else (1, 1, 1))
+    sad, sbd, sc = modal_filter(p.sick_ad, p.sick_bd, p.sick_c)
+    fn = kernel.get_kernel(record, p.tfoil.flow_terms, p.flaps.flow_terms)
+    fn(padded, p.ad, p.bd, p.c_wva, p.d_wva, p.force_out, p.force_mid, p.tfoil.eta, p.flaps.eta,
+       _foil_table(p), sad, sbd, sc, float(p.sick_d), p.dt, p.speed, p.n_transient,
+       pid.derivative_filter_s, pid.tracking_time_s, acc, div, hist)
+    return acc[:n], div[:n], (hist[:, :, :n] if record else None)
 
 
 def evaluate_chunk(prepared_list, gains, pid=PIDStructure()):
