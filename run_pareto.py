@@ -24,8 +24,8 @@ import math
 import sys
 from pathlib import Path
 
-DEFAULT_POP = 48
-DEFAULT_GENS = 150  # about a minute on 2 cores with the default problem settings
+DEFAULT_POP = 64
+DEFAULT_GENS = 700  # about a minute on 2 cores with the default problem settings
 
 
 class _Parser(argparse.ArgumentParser):
@@ -78,7 +78,7 @@ def run_parser():
     p.add_argument("--checkpoint-every", type=int, default=5, metavar="K")
     p.add_argument("--n-jobs", type=int, default=-1, help="simulator threads (-1: all cores)")
     s = p.add_argument_group("problem settings")
-    s.add_argument("--seeds", type=int, default=1, help="wave realisations per condition")
+    s.add_argument("--seeds", type=int, default=2, help="wave realisations per condition")
     s.add_argument("--wave-seed", type=int, default=0, help="first wave realisation's seed")
     s.add_argument("--duration", type=float, default=600.0, help="scored record [s]")
     s.add_argument("--transient", type=float, default=100.0, help="discarded start [s]")

@@ -213,7 +213,7 @@ class RideControlProblem(Problem):
             "pid": dataclasses.asdict(self.pid), "objectives": settings.to_dict(),
             "bounds": {k: list(v) for k, v in merged.items()},
             "hv_reference": hv_reference,
-            "vessel_file": None if vessel_file is None else str(vessel_file),
+            "vessel_file": None if vessel_file is None else str(Path(vessel_file).resolve()),
             "vessel_sha256": vessel_fingerprint(self.vessel),
         }
         xl, xu = self.space.limits()

@@ -159,3 +159,16 @@ def test_signal_then_resume_equals_uninterrupted(tmp_path, sig):
     assert cli("--out", ref, "--gens", total, *args).returncode == 0
     assert np.array_equal(read_front(folder)[1], read_front(ref)[1])
     assert json.loads((folder / "run.json").read_text())["status"] == "finished"
+
+
+def test_grid_run_records_its_approximations(tmp_path):
+    folder = tmp_path / "grid"
+    proc = cli("--problem", "grid", "--aggregation", "worst", "--algorithm", "nsga3",
+               "--out", folder, "--gens", 2, "--duration", 30, "--transient", 10,
+               "--seeds", 1, "--pop", 10)
+    assert proc.returncode == 0, proc.stderr
+    rec = json.loads((folder / "run.json").read_text())
+    assert rec["config"]["objectives"]["aggregation"] == "worst"
+    assert len(rec["conditions"]) == 9
+    assert any("20 kn" in a for a in rec["approximations"])
+    assert np.all(np.isfinite(read_front(folder)[1]))

@@ -127,3 +127,14 @@ def test_existing_run_folder_is_never_overwritten(tmp_path):
 def test_time_budget_stops_the_run(tmp_path):
     r = study.start(tmp_path / "run", new_problem(), pop_size=POP, time_s=0.5, stream=False)
     assert r.status == "finished" and r.n_gen >= 1 and r.session_s < 5.0
+
+
+def test_a_run_in_use_cannot_be_resumed_twice(tmp_path):
+    from optiride.study.run import _RunLock
+
+    folder = tmp_path / "run"
+    study.start(folder, new_problem(), pop_size=POP, n_gen=1, stream=False)
+    with _RunLock(folder):
+        with pytest.raises(ValueError, match="in use"):
+            study.resume(folder, n_gen=2, stream=False)
+    assert study.resume(folder, n_gen=2, stream=False).n_gen == 2

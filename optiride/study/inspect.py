@@ -42,7 +42,7 @@ def baselines(problem, solution_gains=None, histories=False):
 
 
 def _fmt_row(label, values):
-    return f"  {label:<22s}" + "".join(f"{v:>14.4g}" for v in values)
+    return f"  {label:<22s}" + "".join(f"{v:>22.4g}" for v in values)
 
 
 def summary(run_dir, problem=None, base=None):
@@ -59,7 +59,7 @@ def summary(run_dir, problem=None, base=None):
              f"generations {record['n_gen']}, evaluations {record['n_eval']}, "
              f"front size {len(F)} ({int(feas.sum())} feasible), "
              f"elapsed {record['elapsed_s']:.1f} s",
-             "", "  " + " " * 22 + "".join(f"{c:>14s}" for c in obj_cols)]
+             "", "  " + " " * 22 + "".join(f"{c:>22s}" for c in obj_cols)]
     if feas.any():
         Ff = F[feas]
         for j, c in enumerate(obj_cols):

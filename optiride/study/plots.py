@@ -79,10 +79,11 @@ def history_figure(path, series, title=""):
     plt = _pyplot()
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True,
                                   gridspec_kw={"height_ratios": [2, 1]})
-    for label, t, wva, mean_abs, msi, extra in series:
-        ax.plot(t, wva, lw=0.8, label=f"{label}: mean |WVA| {mean_abs:.2f} m/s$^2$, MSI {msi:.1f} %")
-        for name, (te, y) in extra.items():
-            ax2.plot(te, np.degrees(y), lw=0.8, label=f"{label}: {name}")
+    for k, (label, t, wva, mean_abs, msi, extra) in enumerate(series):
+        ax.plot(t, wva, lw=0.8, color=f"C{k}",
+                label=f"{label}: mean |WVA| {mean_abs:.2f} m/s$^2$, MSI {msi:.1f} %")
+        for style, (name, (te, y)) in zip(("-", "--", ":"), extra.items()):
+            ax2.plot(te, np.degrees(y), style, lw=0.8, color=f"C{k}", label=f"{label}: {name}")
     ax.set_ylabel("WVA [m/s$^2$]")
     ax.legend(fontsize=8, loc="upper right")
     ax.grid(alpha=0.3)

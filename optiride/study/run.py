@@ -159,8 +159,10 @@ def start(out_dir, problem, algorithm="nsga2", pop_size=40, n_gen=None, time_s=N
     log = RunLog(out, stream)
     log(f"start {problem.config['problem']} with {algorithm}, pop {pop_size}, seed {seed}, "
         f"budget {_budget_text(n_gen, time_s)}, in {out}")
+    approx = list(getattr(problem.simulator, "approximations", ()))
+    record["approximations"] = approx
     state = {"algorithm": algo, "history": [], "n_gen": 0, "elapsed_s": 0.0,
-             "approximations": []}
+             "approximations": approx}
     return _loop(out, problem, state, record, n_gen, time_s, checkpoint_every, log)
 
 
@@ -221,8 +223,38 @@ def _hms(seconds):
     return f"{seconds // 3600:d}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
+class _RunLock:
+    """Exclusive lock on a run folder (``.lock``, fcntl) so that two processes never
+    advance the same run; ``ValueError`` if another process holds it."""
+
+    def __init__(self, folder):
+        self.path = Path(folder) / ".lock"
+
+    def __enter__(self):
+        import fcntl
+
+        self.fh = open(self.path, "a+")
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self.fh.close()
+            raise ValueError(f"{self.path.parent}: the run is in use by another process") from None
+        return self
+
+    def __exit__(self, *exc):
+        self.fh.close()  # releases the lock
+        return False
+
+
 def _loop(folder, problem, state, record, n_gen, time_s, every, log):
-    """Run generations until the budget is spent or a signal arrives; write outputs.
+    """Run generations until the budget is spent or a signal arrives; write outputs
+    (holding the folder's lock)."""
+    with _RunLock(folder):
+        return _generations(folder, problem, state, record, n_gen, time_s, every, log)
+
+
+def _generations(folder, problem, state, record, n_gen, time_s, every, log):
+    """The loop itself (see ``_loop``).
 
     ``last`` always holds the complete outputs of the last completed generation (the
     pickled state and the table texts), so an interrupt mid-generation saves exactly it.
