@@ -21,6 +21,7 @@ their metrics take the documented finite penalties of ``DIVERGED_PENALTY``.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, field
 
@@ -126,9 +127,9 @@ def finalise(acc, prepared):
 
 def modal_filter(ad, bd, c):
     """Similarity transform of a discrete filter to real block-diagonal (modal) form,
-    three 2x2 diagonal blocks for eq. 12's three complex pole pairs: the kernel's fast
-form. The output
-    sequence is the same up to rounding."""
+    three 2x2 diagonal blocks (eq. 12 has one complex pole pair and four real poles,
+    taken in pairs): the kernel's fast form. The output sequence is the same up to
+    rounding."""
     w, v = np.linalg.eig(ad)
     order = np.argsort(-np.abs(w.imag) + 1e-9 * np.arange(len(w)))  # keep pairs together
     w, v = w[order], v[:, order]
@@ -139,7 +140,7 @@ form. The output
     for i in range(0, am.shape[0], 2):
         blocks[i:i + 2, i:i + 2] = am[i:i + 2, i:i + 2]
     if am.shape != (6, 6) or np.abs(am - blocks).max() > 1e-12 * np.abs(am).max():
-        raise ValueError("sickness filter: expected three complex pole pairs (eq. 12)")
+        raise ValueError("sickness filter: its modal form is not block-diagonal in 2x2 blocks")
     return np.ascontiguousarray(blocks), t_inv @ bd, c @ vr
 
 
@@ -213,21 +214,21 @@ class BatchSimulator:
                     approx.append(a)
         self.approximations = tuple(approx)
 
-    def run(self, gains, histories=None, n_jobs=1):
+    def run(self, gains, histories=None, n_jobs=1, backend=None):
         """Evaluate a population.
 
         gains: [n_candidates, 7] (``GAIN_COLUMNS``); histories: candidate indices whose
-        time histories to return; n_jobs: threads of the compiled kernel (-1: all cores).
+        time histories to return; n_jobs: threads of the compiled kernel (-1: all
+        cores); backend: an ``optiride.parallel`` back-end (processes, dask) to use
+        instead of this process's threads. Results do not depend on either.
         """
         g = validate_gains(gains)
-        threads = _threads(n_jobs)
-        previous = numba.get_num_threads()
-        numba.set_num_threads(threads)
-        try:
-            metrics, diverged = evaluate_chunk(self.prepared, g, self.pid)
+        with numba_threads(n_jobs):
+            if backend is None:
+                metrics, diverged = evaluate_chunk(self.prepared, g, self.pid)
+            else:
+                metrics, diverged = backend.evaluate(self.prepared, g, self.pid)
             hist = self._histories(g, histories) if histories is not None else {}
-        finally:
-            numba.set_num_threads(previous)
         return SimulationResult(metrics, diverged, self.conditions, self.approximations, hist)
 
     def _histories(self, g, idx):
@@ -248,6 +249,17 @@ class BatchSimulator:
                     rec[name] = hist[s, :, col].copy()
                 out[i].append(rec)
         return out
+
+
+@contextlib.contextmanager
+def numba_threads(n_jobs):
+    """Run the enclosed kernels on ``n_jobs`` numba threads (-1: all), then restore."""
+    previous = numba.get_num_threads()
+    numba.set_num_threads(_threads(n_jobs))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
 
 
 def _threads(n_jobs):

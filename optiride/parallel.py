@@ -1,0 +1,179 @@
+"""Parallel evaluation back-ends for the batch simulator.
+
+A back-end evaluates one population against a simulator's prepared conditions and
+returns the same arrays as the in-process kernel, bit for bit: every candidate's lane
+of the kernel does the same floating-point operations wherever it runs, so the result
+does not depend on how the population is split, on the number of workers, or on the
+back-end (tests/test_parallel.py).
+
+* ``threads`` (default): numba threads inside the compiled kernel, ``n_jobs`` of them.
+* ``processes``: joblib (loky) worker processes over chunks of the population, each
+  worker's kernel on one thread (joblib caps a worker's threads; not both at once).
+* ``dask``: chunks of each generation on a ``dask.distributed`` cluster, the prepared
+  conditions (wave forces, plant) scattered to the workers once per simulator, not per
+  chunk. ``DaskBackend(scheduler="tcp://host:8786")`` joins an existing cluster;
+  without an address a ``LocalCluster`` is started on the loopback interface. Lost
+  workers: dask re-runs the chunks they held; each chunk's result is gathered once, so
+  a generation is neither lost nor counted twice. If the cluster cannot finish a
+  generation the error says so (``ClusterError``) and the study keeps its checkpoint.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from . import kernel
+from .simulate import METRICS, evaluate_chunk
+
+BACKENDS = ("threads", "processes", "dask")
+
+
+class ClusterError(RuntimeError):
+    """The distributed engine could not complete an evaluation."""
+
+
+def split_population(n, n_parts):
+    """Slices of ``range(n)`` in at most ``n_parts`` pieces, each a whole number of
+    kernel chunks (the last may be shorter)."""
+    n_parts = max(1, int(n_parts))
+    per = max(1, math.ceil(n / n_parts))
+    per = math.ceil(per / kernel.CHUNK) * kernel.CHUNK
+    return [slice(lo, min(lo + per, n)) for lo in range(0, n, per)]
+
+
+def _evaluate_one_thread(prepared, gains, pid):
+    """A worker's unit of work: one chunk, the kernel on one thread."""
+    numba.set_num_threads(1)
+    return evaluate_chunk(prepared, gains, pid)
+
+
+def _assemble(n, n_cond, parts):
+    metrics = {k: np.empty((n, n_cond)) for k in METRICS}
+    diverged = np.zeros((n, n_cond), dtype=bool)
+    for sl, (m, d) in parts:
+        for k in METRICS:
+            metrics[k][sl] = m[k]
+        diverged[sl] = d
+    return metrics, diverged
+
+
+class ThreadBackend:
+    """numba threads in this process. n_jobs: threads (-1: all cores)."""
+
+    name = "threads"
+
+    def __init__(self, n_jobs=1):
+        self.n_jobs = n_jobs
+
+    def evaluate(self, prepared, gains, pid):
+        from .simulate import numba_threads
+
+        with numba_threads(self.n_jobs):
+            return evaluate_chunk(prepared, gains, pid)
+
+    def close(self):
+        pass
+
+
+class ProcessBackend:
+    """joblib (loky) processes over chunks of the population; n_jobs workers."""
+
+    name = "processes"
+
+    def __init__(self, n_jobs=2):
+        from joblib import Parallel, cpu_count
+
+        self.n_jobs = cpu_count() if n_jobs in (-1, None) else int(n_jobs)
+        if self.n_jobs < 1:
+            raise ValueError(f"n_jobs must be >= 1 or -1, got {n_jobs!r}")
+        self._parallel = Parallel(n_jobs=self.n_jobs, backend="loky")
+        self._parallel.__enter__()           # keep the worker pool across generations
+
+    def evaluate(self, prepared, gains, pid):
+        from joblib import delayed
+
+        parts = split_population(gains.shape[0], self.n_jobs)
+        out = self._parallel(delayed(_evaluate_one_thread)(prepared, gains[sl], pid)
+                             for sl in parts)
+        return _assemble(gains.shape[0], len(prepared), zip(parts, out))
+
+    def close(self):
+        self._parallel.__exit__(None, None, None)
+
+
+class DaskBackend:
+    """A dask.distributed cluster. scheduler: address of a running scheduler, or None
+    to start a LocalCluster of ``n_workers`` single-threaded worker processes on
+    127.0.0.1. chunks_per_worker: how finely each generation is split."""
+
+    name = "dask"
+
+    def __init__(self, scheduler=None, n_workers=2, chunks_per_worker=2, timeout_s=60):
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError:
+            raise ValueError("the dask back-end needs dask[distributed]: "
+                             "pip install 'optiride[dask]'") from None
+        self._cluster = None
+        try:
+            if scheduler:
+                self.client = Client(scheduler, timeout=timeout_s)
+            else:
+                self._cluster = LocalCluster(n_workers=int(n_workers), threads_per_worker=1,
+                                             processes=True, host="127.0.0.1",
+                                             dashboard_address=None)
+                self.client = Client(self._cluster)
+        except (OSError, TimeoutError) as exc:
+            if self._cluster is not None:
+                self._cluster.close()
+            raise ClusterError(f"cannot reach the dask scheduler {scheduler!r}: {exc}") from None
+        self.chunks_per_worker = int(chunks_per_worker)
+        self._scattered = {}
+
+    def _data(self, prepared):
+        key = id(prepared)
+        if key not in self._scattered:
+            # Sent once per simulator (broadcast to every worker), then referenced.
+            self._scattered[key] = (prepared, self.client.scatter(prepared, broadcast=True,
+                                                                  hash=False))
+        return self._scattered[key][1]
+
+    def n_workers(self):
+        return max(1, len(self.client.scheduler_info()["workers"]))
+
+    def evaluate(self, prepared, gains, pid):
+        parts = split_population(gains.shape[0], self.n_workers() * self.chunks_per_worker)
+        for attempt in (1, 2):
+            data = self._data(prepared)
+            futures = [self.client.submit(_evaluate_one_thread, data, gains[sl], pid,
+                                          pure=False, retries=2) for sl in parts]
+            try:
+                out = self.client.gather(futures)
+                return _assemble(gains.shape[0], len(prepared), zip(parts, out))
+            except Exception as exc:  # a lost scattered replica, a failed worker
+                self._scattered.pop(id(prepared), None)
+                for f in futures:
+                    f.cancel()
+                if attempt == 2:
+                    raise ClusterError(f"the dask cluster could not evaluate the generation: "
+                                       f"{type(exc).__name__}: {exc}") from None
+
+    def close(self):
+        self._scattered.clear()
+        self.client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def make_backend(name="threads", n_jobs=1, scheduler=None):
+    """A back-end by name: 'threads', 'processes' or 'dask'."""
+    if name == "threads":
+        return ThreadBackend(n_jobs)
+    if name == "processes":
+        return ProcessBackend(n_jobs)
+    if name == "dask":
+        return DaskBackend(scheduler, n_workers=(2 if n_jobs in (-1, 1, None) else int(n_jobs)))
+    raise ValueError(f"unknown backend {name!r}; choose from {', '.join(BACKENDS)}")
