@@ -77,6 +77,9 @@ def run_parser():
     p.add_argument("--out", help="new run folder (default runs/<problem>-<time>)")
     p.add_argument("--checkpoint-every", type=int, default=5, metavar="K")
     p.add_argument("--n-jobs", type=int, default=-1, help="simulator threads (-1: all cores)")
+    p.add_argument("--backend", default="threads",
+                   help="threads (default), processes or dask (optiride.parallel)")
+    p.add_argument("--scheduler", help="dask scheduler address (default: a local cluster)")
     s = p.add_argument_group("problem settings")
     s.add_argument("--seeds", type=int, default=2, help="wave realisations per condition")
     s.add_argument("--wave-seed", type=int, default=0, help="first wave realisation's seed")
@@ -134,9 +137,29 @@ def main_run(argv):
 
     stream = False if a.quiet else None
     command = " ".join(["run_pareto.py"] + list(argv))
+    backend = None
+    if a.backend != "threads" or a.scheduler:
+        from optiride.parallel import make_backend
+
+        backend = make_backend(a.backend, a.n_jobs, a.scheduler)
+    try:
+        r = _run_or_resume(a, study, make_problem, stream, command, backend)
+    finally:
+        if backend is not None:
+            backend.close()
+    print(f"{r.status} at generation {r.n_gen} ({r.n_eval} evaluations, hypervolume "
+          f"{r.hypervolume:.5f}); wrote {r.folder}/front.csv (the front), history.csv "
+          f"(per generation), run.json (provenance), run.log, checkpoint.pkl"
+          + (f"; continue with: python run_pareto.py --resume {r.folder}"
+             if r.status == "interrupted" else
+             f"; next: python run_pareto.py inspect {r.folder}"))
+    return 0 if r.status == "finished" else 1
+
+
+def _run_or_resume(a, study, make_problem, stream, command, backend):
     if a.resume:
-        r = study.resume(a.resume, n_gen=a.gens, time_s=a.time, n_jobs=a.n_jobs,
-                         stream=stream, command=command)
+        return study.resume(a.resume, n_gen=a.gens, time_s=a.time, n_jobs=a.n_jobs,
+                            stream=stream, command=command, backend=backend)
     else:
         out = Path(a.out) if a.out else _default_out(a.problem)
         study.run.check_out_dir(out)
@@ -147,17 +170,11 @@ def main_run(argv):
                                duration_s=a.duration, transient_s=a.transient, dt_s=a.dt,
                                objectives=objectives, bounds=dict(a.bound),
                                vessel_file=a.vessel, n_jobs=a.n_jobs)
+        problem.backend = backend
         n_gen = a.gens if (a.gens is not None or a.time is not None) else DEFAULT_GENS
-        r = study.start(out, problem, algorithm=a.algorithm, pop_size=a.pop, n_gen=n_gen,
-                        time_s=a.time, seed=a.seed, checkpoint_every=a.checkpoint_every,
-                        stream=stream, command=command)
-    print(f"{r.status} at generation {r.n_gen} ({r.n_eval} evaluations, hypervolume "
-          f"{r.hypervolume:.5f}); wrote {r.folder}/front.csv (the front), history.csv "
-          f"(per generation), run.json (provenance), run.log, checkpoint.pkl"
-          + (f"; continue with: python run_pareto.py --resume {r.folder}"
-             if r.status == "interrupted" else
-             f"; next: python run_pareto.py inspect {r.folder}"))
-    return 0 if r.status == "finished" else 1
+        return study.start(out, problem, algorithm=a.algorithm, pop_size=a.pop, n_gen=n_gen,
+                           time_s=a.time, seed=a.seed, checkpoint_every=a.checkpoint_every,
+                           stream=stream, command=command)
 
 
 def main_inspect(argv):
@@ -197,6 +214,12 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("run_pareto.py: interrupted", file=sys.stderr)
         return 130
+    except RuntimeError as exc:  # the distributed engine failed; the run kept its checkpoint
+        if type(exc).__name__ != "ClusterError":
+            raise
+        print(f"run_pareto.py: error: {' '.join(str(exc).split())} (the run kept its "
+              f"checkpoint: --resume it)", file=sys.stderr)
+        return 3
 
 
 if __name__ == "__main__":

@@ -162,8 +162,9 @@ class RideControlProblem(Problem):
     recorded in ``config["pid"]``. objectives: ``ObjectiveSettings`` or its dict; bounds: {name: (lo, hi)}
     overriding ``DEFAULT_BOUNDS``; hv_reference: reference point of the hypervolume in
     objective units (default: 100 % MSI or 2 x the fixed-actuator MSDV, cavitation 1,
-    effort 1); vessel_file: None for the default ferry. n_jobs (workers of the batch
-    simulator) is a run-time setting, not part of ``config``.
+    effort 1); vessel_file: None for the default ferry. n_jobs (threads of the batch
+    simulator) and ``backend`` (an ``optiride.parallel`` back-end, set as an attribute)
+    are run-time settings, not part of ``config``: results do not depend on them.
     """
 
     problem_name = "base"
@@ -191,6 +192,7 @@ class RideControlProblem(Problem):
         self.space = GainSpace.from_dict(merged)
         self.settings = settings
         self.n_jobs = int(n_jobs)
+        self.backend = None  # an optiride.parallel back-end (run-time, not in config)
         self.groups = [(float(s), int(n)) for s, n in groups]
         self.conditions, self.group_index = self._conditions(
             n_seeds, wave_seed, duration_s, transient_s, heading_deg, spectrum, sea_method)
@@ -272,6 +274,7 @@ class RideControlProblem(Problem):
     def __getstate__(self):
         state = self.__dict__.copy()
         state["simulator"] = None
+        state["backend"] = None
         state.pop("last_approximations", None)
         return state
 
@@ -286,7 +289,9 @@ class RideControlProblem(Problem):
         if vessel is None and self.simulator is None:
             self.simulator = self._build_simulator()
         sim = self.simulator if vessel is None else self._build_simulator(vessel)
-        return sim.run(np.asarray(gains, dtype=float), histories=histories, n_jobs=self.n_jobs)
+        extra = {} if getattr(self, "backend", None) is None else {"backend": self.backend}
+        return sim.run(np.asarray(gains, dtype=float), histories=histories, n_jobs=self.n_jobs,
+                       **extra)
 
     gain_names = GAIN_NAMES
 

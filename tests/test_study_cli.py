@@ -1,8 +1,6 @@
 """run_pareto.py end to end (subprocess): outputs, signals, and clean errors."""
 
 import json
-import math
-import os
 import signal
 import subprocess
 import sys
@@ -172,3 +170,12 @@ def test_grid_run_records_its_approximations(tmp_path):
     assert len(rec["conditions"]) == 9
     assert any("20 kn" in a for a in rec["approximations"])
     assert np.all(np.isfinite(read_front(folder)[1]))
+
+
+def test_process_backend_gives_the_same_front(tmp_path, finished_run):
+    pytest.importorskip("optiride.parallel")
+    folder = tmp_path / "proc"
+    proc = cli("--out", folder, "--gens", 3, "--seed", 5, *FAST[:-2], "--n-jobs", 2,
+               "--backend", "processes")
+    assert proc.returncode == 0, proc.stderr
+    assert np.array_equal(read_front(folder)[1], read_front(finished_run)[1])

@@ -166,11 +166,13 @@ def start(out_dir, problem, algorithm="nsga2", pop_size=40, n_gen=None, time_s=N
     return _loop(out, problem, state, record, n_gen, time_s, checkpoint_every, log)
 
 
-def resume(run_dir, n_gen=None, time_s=None, n_jobs=1, stream=None, command=None):
+def resume(run_dir, n_gen=None, time_s=None, n_jobs=1, stream=None, command=None,
+           backend=None):
     """Continue (or extend) the run in ``run_dir`` from its checkpoint.
 
     n_gen: new total generation budget (default: the run's own); time_s [s]: wall-clock
-    budget for this session. ``ValueError`` if the folder is not a run, its checkpoint
+    budget for this session; n_jobs, backend: how to evaluate (``problems.base``).
+    ``ValueError`` if the folder is not a run, its checkpoint
     was made by another problem, or the budget is already spent.
     """
     from problems import problem_from_config
@@ -182,6 +184,7 @@ def resume(run_dir, n_gen=None, time_s=None, n_jobs=1, stream=None, command=None
         raise ValueError(f"{folder}: checkpoint.pkl was made by another problem than the "
                          f"one in {RUN_FILE}")
     problem = problem_from_config(record["config"], n_jobs=n_jobs)
+    problem.backend = backend
     done = state["n_gen"]
     if n_gen is None and time_s is None:
         n_gen = record["budget"].get("n_gen")
@@ -307,7 +310,7 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log):
                 history.append(history_row(problem, algo, done, elapsed0 + time.monotonic() - t0))
                 last = capture()
                 log(_progress(history[-1], done - start_gen, time.monotonic() - t0, n_gen,
-                              time_s))
+                              time_s, problem.settings.objective_columns()[0][4:]))
                 if done % every == 0:
                     save("running", last)
     except KeyboardInterrupt:
@@ -325,7 +328,9 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log):
                       last["hypervolume"], time.monotonic() - t0)
 
 
-def _progress(row, gens_this_session, session_s, n_gen, time_s):
+def _progress(row, gens_this_session, session_s, n_gen, time_s, sickness="msi_pct"):
+    """One progress line: generation, evaluations, front size, best sickness objective,
+    hypervolume, elapsed time over all sessions and the ETA of this session."""
     eta = float("nan")
     if n_gen is not None and gens_this_session:
         eta = session_s / gens_this_session * (n_gen - row["generation"])
@@ -334,5 +339,5 @@ def _progress(row, gens_this_session, session_s, n_gen, time_s):
     best = row["best_sickness"]
     best = f"{best:7.3f}" if best != "" else "   none"
     return (f"gen {row['generation']:5d}  evals {row['n_eval']:7d}  front {row['n_front']:4d}"
-            f"  best sickness {best}  hv {row['hypervolume']:.5f}"
+            f"  best {sickness} {best}  hv {row['hypervolume']:.5f}"
             f"  elapsed {_hms(row['elapsed_s'])}  eta {_hms(eta) if math.isfinite(eta) else '?'}")
