@@ -118,8 +118,17 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
             # so that the compiler sees no aliasing and vectorises the candidate loop.
             b = np.zeros(N_BUF * CHUNK)
             for j in range(CHUNK):
-                for r in range(7):
-                    b[(R_G + r) * CHUNK + j] = gains[lo + j, r]
+                # Gains pre-multiplied by the foil's sign and the PID coefficients. The
+                # sign is +-1, so s (kp e + I + D) = (s kp) e + (s I) + (s D) exactly:
+                # the integrator and derivative states are kept signed, bit-identical
+                # to the reference's order of operations.
+                b[(R_G + 0) * CHUNK + j] = tf_s * gains[lo + j, 0]
+                b[(R_G + 1) * CHUNK + j] = tf_s * (dt * gains[lo + j, 1])
+                b[(R_G + 2) * CHUNK + j] = tf_s * (d_b * gains[lo + j, 2])
+                b[(R_G + 3) * CHUNK + j] = fl_s * gains[lo + j, 3]
+                b[(R_G + 4) * CHUNK + j] = fl_s * (dt * gains[lo + j, 4])
+                b[(R_G + 5) * CHUNK + j] = fl_s * (d_b * gains[lo + j, 5])
+                b[(R_G + 6) * CHUNK + j] = gains[lo + j, 6]
                 b[S_ATF * CHUNK + j] = min(max(0.0, tf_lo), tf_hi)
                 b[S_AFL * CHUNK + j] = min(max(b[(R_G + 6) * CHUNK + j], fl_lo), fl_hi)
             for k in range(n_steps):
@@ -174,15 +183,15 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     b[(S_Z + 5) * CHUNK + j] = s54 * z4 + s55 * z5 + q5 * wva
                     # --- PIDs (derivative filter, back-calculation) and actuators
                     de = wva - b[S_EPREV * CHUNK + j]
-                    dtf = d_a * b[S_DTF * CHUNK + j] + d_b * b[(R_G + 2) * CHUNK + j] * de
-                    cmd = tf_s * (b[(R_G + 0) * CHUNK + j] * wva + b[S_ITF * CHUNK + j] + dtf)
+                    dtf = d_a * b[S_DTF * CHUNK + j] + b[(R_G + 2) * CHUNK + j] * de
+                    cmd = b[(R_G + 0) * CHUNK + j] * wva + b[S_ITF * CHUNK + j] + dtf
                     new_tf = min(max(old_tf + min(max(cmd - old_tf, -tf_r), tf_r), tf_lo), tf_hi)
-                    b[S_ITF * CHUNK + j] += dt * b[(R_G + 1) * CHUNK + j] * wva + k_t * tf_s * (new_tf - cmd)
+                    b[S_ITF * CHUNK + j] += b[(R_G + 1) * CHUNK + j] * wva + k_t * (new_tf - cmd)
                     b[S_DTF * CHUNK + j] = dtf
-                    dfl = d_a * b[S_DFL * CHUNK + j] + d_b * b[(R_G + 5) * CHUNK + j] * de
-                    cmd = b[(R_G + 6) * CHUNK + j] + fl_s * (b[(R_G + 3) * CHUNK + j] * wva + b[S_IFL * CHUNK + j] + dfl)
+                    dfl = d_a * b[S_DFL * CHUNK + j] + b[(R_G + 5) * CHUNK + j] * de
+                    cmd = b[(R_G + 6) * CHUNK + j] + (b[(R_G + 3) * CHUNK + j] * wva + b[S_IFL * CHUNK + j] + dfl)
                     new_fl = min(max(old_fl + min(max(cmd - old_fl, -fl_r), fl_r), fl_lo), fl_hi)
-                    b[S_IFL * CHUNK + j] += dt * b[(R_G + 4) * CHUNK + j] * wva + k_t * fl_s * (new_fl - cmd)
+                    b[S_IFL * CHUNK + j] += b[(R_G + 4) * CHUNK + j] * wva + k_t * (new_fl - cmd)
                     b[S_DFL * CHUNK + j] = dfl
                     # --- running sums for the metrics
                     b[(R_ACC + A_ABS) * CHUNK + j] += abs(wva)
