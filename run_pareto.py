@@ -130,8 +130,17 @@ def _default_out(problem):
     return out
 
 
+RESUME_OPTIONS = ("--resume", "--gens", "--time", "--n-jobs", "--backend", "--scheduler",
+                  "--quiet")
+
+
 def main_run(argv):
     a = run_parser().parse_args(argv)
+    if a.resume:
+        other = sorted({t.split("=")[0] for t in argv if t.startswith("--")} - set(RESUME_OPTIONS))
+        if other:
+            raise ValueError(f"--resume continues the run as configured; it takes only "
+                             f"{', '.join(RESUME_OPTIONS[1:])}, not {', '.join(other)}")
     from optiride import study
     from problems import make_problem
 

@@ -91,6 +91,7 @@ def test_error_cases_exit_cleanly(tmp_path, finished_run):
         ("--resume", tmp_path / "empty"),                         # not a run
         ("--resume", tmp_path / "missing"),
         ("--resume", finished_run),                               # budget spent
+        ("--resume", finished_run, "--gens", 9, "--pop", 50),     # cannot change the run
         ("inspect", tmp_path / "empty"),
         ("export", tmp_path / "empty", "--pick", "knee"),
         ("export", finished_run),                                 # --pick missing
