@@ -227,6 +227,10 @@ def prepare_condition(vessel, condition, dt):
     heave_g, pitch_g, note = force_gains(vessel, comps, c.speed_kn)
     if note:
         approximations.append(note)
+    if c.heading_deg != 180.0:
+        approximations.append(f"heading {c.heading_deg:g} deg: the head-seas waves-to-forces "
+                              f"transfer functions (eqs 9-10) applied at this heading's "
+                              f"encounter frequencies (the seed studies head seas only)")
     force_out = np.stack([comps.series(heave_g), comps.series(pitch_g)], axis=1)
     force_mid = np.stack([comps.series(heave_g, t_offset=dt / 2),
                           comps.series(pitch_g, t_offset=dt / 2)], axis=1)
