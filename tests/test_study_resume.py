@@ -113,6 +113,11 @@ def test_resume_refuses_a_checkpoint_of_another_problem(tmp_path):
     shutil.copy(a / "checkpoint.pkl", b / "checkpoint.pkl")
     with pytest.raises(ValueError, match="another problem"):
         study.resume(b, n_gen=3, stream=False)
+    c = tmp_path / "c"                                           # same problem, other run
+    study.start(c, new_problem(), pop_size=POP, n_gen=1, seed=99, stream=False)
+    shutil.copy(a / "checkpoint.pkl", c / "checkpoint.pkl")
+    with pytest.raises(ValueError, match="another run"):
+        study.resume(c, n_gen=3, stream=False)
 
 
 def test_existing_run_folder_is_never_overwritten(tmp_path):

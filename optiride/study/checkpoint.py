@@ -10,6 +10,7 @@ private ``numpy.random.Generator`` per algorithm in ``setup`` -- ``algorithm.ran
 state; ``tests/test_study_resume.py`` checks both facts):
 
     format       int, CHECKPOINT_FORMAT
+    run_id       the run's identity, also in run.json (checked on resume)
     config       the problem's JSON-ready config (checked on resume)
     algorithm    the pymoo algorithm object after its last completed generation
                  (it holds its population and its numpy Generator state)
@@ -109,10 +110,11 @@ def dumps(obj):
     return buf.getvalue()
 
 
-def snapshot(algorithm, config, history, n_gen, elapsed_s, budget, approximations):
+def snapshot(algorithm, config, history, n_gen, elapsed_s, budget, approximations, run_id):
     """The checkpoint as bytes, taken in memory after every generation (cheap: the
-    problem pickles without its simulator)."""
-    state = {"format": CHECKPOINT_FORMAT, "config": config, "algorithm": algorithm,
+    problem pickles without its simulator). run_id: the run's identity (run.json)."""
+    state = {"format": CHECKPOINT_FORMAT, "run_id": run_id, "config": config,
+             "algorithm": algorithm,
              "history": list(history), "n_gen": n_gen,
              "elapsed_s": float(elapsed_s), "budget": dict(budget),
              "approximations": list(approximations)}
@@ -126,6 +128,7 @@ def write_checkpoint(folder, data):
 
 def read_checkpoint(folder):
     """Load ``folder/checkpoint.pkl``; ``ValueError`` if missing or not a checkpoint.
+    A pickle can run code when loaded: resume only runs you (or someone you trust) made.
     """
     path = Path(folder) / CHECKPOINT_FILE
     if not path.is_file():

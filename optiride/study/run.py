@@ -29,6 +29,7 @@ import signal
 import sys
 import threading
 import time
+import uuid
 from pathlib import Path
 
 from .checkpoint import read_checkpoint, snapshot, write_checkpoint
@@ -144,7 +145,7 @@ def start(out_dir, problem, algorithm="nsga2", pop_size=40, n_gen=None, time_s=N
     out.mkdir(parents=True, exist_ok=True)
     algo.setup(problem, seed=seed, termination=NoTermination())
     record = {
-        "status": "running", "problem": problem.config["problem"], "config": problem.config,
+        "run_id": uuid.uuid4().hex, "status": "running", "problem": problem.config["problem"], "config": problem.config,
         "algorithm": {"name": algorithm, "pop_size": pop_size, "seed": seed},
         "budget": {"n_gen": n_gen, "time_s": time_s}, "checkpoint_every": checkpoint_every,
         "n_gen": 0, "n_eval": 0, "hypervolume": 0.0, "elapsed_s": 0.0,
@@ -183,6 +184,8 @@ def resume(run_dir, n_gen=None, time_s=None, n_jobs=1, stream=None, command=None
     if state["config"] != record["config"]:
         raise ValueError(f"{folder}: checkpoint.pkl was made by another problem than the "
                          f"one in {RUN_FILE}")
+    if state.get("run_id") != record.get("run_id"):
+        raise ValueError(f"{folder}: checkpoint.pkl belongs to another run than {RUN_FILE}")
     problem = problem_from_config(record["config"], n_jobs=n_jobs)
     problem.backend = backend
     done = state["n_gen"]
@@ -271,7 +274,7 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log):
     def capture():
         elapsed = elapsed0 + time.monotonic() - t0
         return {"snap": snapshot(algo, problem.config, history, done, elapsed,
-                                 record["budget"], approx),
+                                 record["budget"], approx, record["run_id"]),
                 "tables": tables_text(problem, algo, history) if algo.is_initialized else {},
                 "n_gen": done, "n_eval": int(algo.evaluator.n_eval), "elapsed_s": elapsed,
                 "hypervolume": history[-1]["hypervolume"] if history else 0.0,
