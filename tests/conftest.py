@@ -7,7 +7,6 @@ too, so that test modules do not import from conftest.
 
 import math
 
-import numpy as np
 import pytest
 
 from optiride.simulate import METRICS

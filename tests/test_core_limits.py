@@ -178,24 +178,34 @@ def _feedthrough(prepared, foil):
     return foil.lift_gain * abs(prepared.d_wva @ [1.0, -foil.x])
 
 
+@pytest.mark.parametrize("term", ["kp", "kd"])
 @pytest.mark.parametrize("foil", ["tfoil", "flaps"])
-def test_sampled_loop_chatter_limit(calm_sim, foil):
-    """The sampled loop's stability limit for proportional feedback.
+def test_sampled_loop_chatter_limit(calm_sim, foil, term):
+    """The sampled loop's stability limit for proportional or derivative feedback.
 
     WVA_k contains D * lift(angle_k) (eq. 14's feedthrough) and the PID sets
-    angle_{k+1} = -s Kp WVA_k with the sign s that opposes the WVA: at the Nyquist
-    frequency the loop multiplies an alternating error by -L, L = Kp * g * |d_wva @
-    (1, -x)|. L < 1: the calm-water step response dies out; L > 1: a period-2 chatter
-    grows until the rate limit caps it (the actuator then slews at rate_max every
-    step). The plant's own response over one step shifts the limit slightly, hence the
-    factors 0.8 and 1.25 rather than 1 -/+ epsilon."""
+    angle_{k+1} from WVA_k with the sign s that opposes the WVA: at the Nyquist
+    frequency the loop multiplies an alternating error by -L, L = K * g * |d_wva @
+    (1, -x)|, K the PID's gain there: Kp, or 2 Kd / (2 Tf + dt) for the backward-Euler
+    filtered derivative D_k = Tf/(Tf+dt) D_{k-1} + Kd (e_k - e_{k-1})/(Tf+dt) driven by
+    e_k = (-1)^k. L < 1: the calm-water step response dies out; L > 1: a period-2
+    chatter grows until the rate limit caps it (the actuator then slews at rate_max
+    every step). The plant's own response over one step shifts the limit slightly,
+    hence the factors 0.8 and 1.25 rather than 1 -/+ epsilon.
+
+    (The study's DEFAULT_BOUNDS reach beyond these limits; such candidates chatter at
+    the sampling frequency and their metrics depend on dt by construction.)"""
     p = calm_sim.prepared[0]
     f = getattr(p, "tfoil" if foil == "tfoil" else "flaps")
-    kp_limit = 1.0 / _feedthrough(p, f)
-    col = 0 if foil == "tfoil" else 3
+    loop = _feedthrough(p, f)
+    if term == "kp":
+        limit = 1.0 / loop
+    else:
+        limit = (2 * calm_sim.pid.derivative_filter_s + p.dt) / (2 * loop)
+    col = (0 if foil == "tfoil" else 3) + (0 if term == "kp" else 2)
     rows = np.tile(gains(fl_mean_deg=10.0), (2, 1))
-    rows[0, col] = 0.8 * kp_limit
-    rows[1, col] = 1.25 * kp_limit
+    rows[0, col] = 0.8 * limit
+    rows[1, col] = 1.25 * limit
     res = calm_sim.run(rows)
     pre = "tf" if foil == "tfoil" else "fl"
     assert res.metrics["wva_mean_abs_ms2"][0, 0] < 1e-9
