@@ -13,26 +13,41 @@ import math
 from .constants import G, P_ATM_KPA, P_VAPOUR_KPA, RHO_SEA
 
 
-def actuator_step(angle, command, rate_max, angle_min, angle_max, dt):
-    """One sample of a physical actuator: the position moves toward the command at no
-    more than ``rate_max`` [rad/s] and stays within [angle_min, angle_max] [rad].
+def servo_factor(servo_time, dt):
+    """Fraction of the gap to its command that a first-order servo of time constant
+    servo_time [s] closes in one step dt [s] under a held command: 1 - exp(-dt/tau)
+    (1 for tau = 0: no lag)."""
+    return 1.0 if servo_time <= 0.0 else 1.0 - math.exp(-dt / servo_time)
 
-    This is eqs 16-17's AmpSat(RateSat(command)) for an actuator whose position is both
-    rate- and amplitude-limited (the hydraulic ram cannot travel past its stops, so the
-    rate limiter does not wind up beyond them). Returns the new angle [rad].
+
+def actuator_update(angle, command, rate_max, angle_min, angle_max, dt, lag=1.0):
+    """One sample of a physical actuator, eqs 16-17's AmpSat(RateSat(command)).
+
+    The servo closes the fraction ``lag`` (``servo_factor``) of the gap to the command
+    [rad], at no more than ``rate_max`` [rad/s], and the position stays within
+    [angle_min, angle_max] [rad] (the ram cannot travel past its stops, so the rate
+    limiter does not wind up beyond them). Returns (new angle [rad], rate limit active,
+    amplitude limit active): a limit is *active* when it cut the step.
     """
-    step = command - angle
+    step = (command - angle) * lag
     max_step = rate_max * dt
+    rate_active = step > max_step or step < -max_step
     if step > max_step:
         step = max_step
     elif step < -max_step:
         step = -max_step
     new = angle + step
+    amp_active = new > angle_max or new < angle_min
     if new > angle_max:
         new = angle_max
     elif new < angle_min:
         new = angle_min
-    return new
+    return new, rate_active, amp_active
+
+
+def actuator_step(angle, command, rate_max, angle_min, angle_max, dt, lag=1.0):
+    """The new angle [rad] of :func:`actuator_update`."""
+    return actuator_update(angle, command, rate_max, angle_min, angle_max, dt, lag)[0]
 
 
 # Cephes atan.c (S. L. Moshier), double precision: relative error about 1e-16.

@@ -21,6 +21,15 @@ from .constants import knots_to_ms
 from .statespace import discretise_siso, ship_state_space, zoh
 
 SPEEDS_KN = (20.0, 30.0, 40.0)
+#: Longest fade-in of the sea at the start of a simulation [s] (half-cosine window).
+RAMP_S = 20.0
+
+
+def _ramp(t, ramp_s):
+    """Half-cosine fade-in 0 -> 1 over [0, ramp_s] [s]; 1 after (and for ramp_s = 0)."""
+    if ramp_s <= 0.0:
+        return np.ones_like(t)
+    return np.where(t < ramp_s, 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, ramp_s) / ramp_s)), 1.0)
 SEA_METHODS = ("spectrum", "shaping_filter")
 
 
@@ -117,6 +126,7 @@ class FoilData:
     angle_max: float        # [rad]
     rate_max: float         # [rad/s]
     flow_terms: bool
+    servo_time: float       # [s] first-order servo lag
     sign: float             # feedback sign
     cpmin: tuple            # (c0, c1 [1/deg], c2 [1/deg^2])
     eta: np.ndarray = field(repr=False)  # wave elevation at the foil [m], per step
@@ -137,6 +147,7 @@ class PreparedCondition:
     condition: SeaCondition
     dt: float
     speed: float
+    wva_x: float
     n_transient: int
     n_record: int
     ad: np.ndarray
@@ -161,11 +172,11 @@ class PreparedCondition:
 
 def _foil_data(foil, speed, comps, eta_fn):
     if foil is None:
-        return FoilData(False, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, False, 1.0, (0.41, 0.0, 0.0),
+        return FoilData(False, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, False, 0.0, 1.0, (0.41, 0.0, 0.0),
                         np.zeros(comps.n_samples))
     gain = lift_coefficient(foil.area, foil.cl_alpha, speed) * foil.lift_scale
     return FoilData(True, gain, foil.x, foil.depth, foil.angle_min, foil.angle_max,
-                    foil.rate_max, foil.flow_terms, foil.feedback_sign,
+                    foil.rate_max, foil.flow_terms, foil.servo_time, foil.feedback_sign,
                     (foil.cpmin0, foil.cpmin1, foil.cpmin2), eta_fn(foil.x))
 
 
@@ -195,7 +206,7 @@ def force_gains(vessel, comps, speed_kn):
 
 def prepare_condition(vessel, condition, dt):
     """Prepare one condition for one vessel at time step dt [s] (see the class doc)."""
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+    if isinstance(dt, bool) or not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
     c = condition
     n_transient = int(round(c.transient_s / dt))
@@ -231,22 +242,28 @@ def prepare_condition(vessel, condition, dt):
         approximations.append(f"heading {c.heading_deg:g} deg: the head-seas waves-to-forces "
                               f"transfer functions (eqs 9-10) applied at this heading's "
                               f"encounter frequencies (the seed studies head seas only)")
-    force_out = np.stack([comps.series(heave_g), comps.series(pitch_g)], axis=1)
+    # The sea is faded in over the first half of the transient (at most RAMP_S) so the
+    # ship does not start with an impulse: the scored record is untouched, and what the
+    # integrators remember of the start no longer depends on the time step.
+    ramp_s = min(RAMP_S, 0.5 * n_transient * dt)
+    ramp_out = _ramp(np.arange(n_steps) * dt, ramp_s)
+    ramp_mid = _ramp((np.arange(n_steps) + 0.5) * dt, ramp_s)
+    force_out = np.stack([comps.series(heave_g), comps.series(pitch_g)], axis=1) * ramp_out[:, None]
     force_mid = np.stack([comps.series(heave_g, t_offset=dt / 2),
-                          comps.series(pitch_g, t_offset=dt / 2)], axis=1)
+                          comps.series(pitch_g, t_offset=dt / 2)], axis=1) * ramp_mid[:, None]
 
     a, b, c_wva, d_wva = ship_state_space(vessel.hull, vessel.wva_x)
     ad, bd = zoh(a, b, dt)
     sad, sbd, sc, sd = discretise_siso(SICKNESS_FILTER, dt)
 
     def eta_at(x):
-        return comps.series(None, x=x)
+        return comps.series(None, x=x) * ramp_out
 
     return PreparedCondition(
-        condition=c, dt=float(dt), speed=speed, n_transient=n_transient, n_record=n_record,
+        condition=c, dt=float(dt), speed=speed, wva_x=float(vessel.wva_x), n_transient=n_transient, n_record=n_record,
         ad=ad, bd=bd, c_wva=c_wva, d_wva=d_wva,
         force_out=np.ascontiguousarray(force_out), force_mid=np.ascontiguousarray(force_mid),
-        eta_cog=comps.series(None),
+        eta_cog=comps.series(None) * ramp_out,
         tfoil=_foil_data(vessel.tfoil, speed, comps, eta_at),
         flaps=_foil_data(vessel.flaps, speed, comps, eta_at),
         sick_ad=sad, sick_bd=sbd, sick_c=sc, sick_d=sd,

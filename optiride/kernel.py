@@ -30,12 +30,12 @@ from .reference import DIVERGENCE_WVA
 CHUNK = 64
 
 # Accumulator columns.
-A_ABS, A_SQ, A_JERK2, A_AW2 = 0, 1, 2, 3
+A_ABS, A_SQ, A_VEL2, A_AW2 = 0, 1, 2, 3
 A_TF = 4     # tf: ang, ang2, rate2, amp, rate, lift2, emerged, cav, cav_smooth, aoa, aoa2, maxabs
 A_FL = 16    # fl: ang, ang2, rate2, amp, rate, lift2, emerged, cav, cav_smooth
 N_ACC = 25
 FOIL_FIELDS = ("present", "lift_gain", "x", "depth", "angle_min", "angle_max", "rate_max",
-               "flow_terms", "sign", "cp0", "cp1", "cp2")
+               "flow_terms", "sign", "cp0", "cp1", "cp2", "servo_factor")
 HIST_SIGNALS = ("wva_ms2", "weighted_wva_ms2", "heave_m", "pitch_rad", "tf_angle_rad",
                 "tf_aoa_rad", "tf_lift_kn", "tf_submergence_m", "fl_angle_rad", "fl_lift_kn",
                 "fl_submergence_m")
@@ -70,14 +70,14 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
 
     @numba.njit(parallel=True, cache=True, error_model="numpy")
     def run_batch(gains, ad, bd, c_wva, d_wva, force_out, force_mid, eta_tf, eta_fl, foils,
-                  sick_ad, sick_bd, sick_c, sick_d, dt, speed, n_transient, tf_filter,
-                  tracking, acc_out, diverged_out, hist):
+                  sick_ad, sick_bd, sick_c, sick_d, dt, speed, wva_x, n_transient,
+                  tf_filter, tracking, acc_out, diverged_out, hist):
         """Simulate every candidate (see the module doc). ``foils[2, 12]``: rows T-foil,
         flaps, columns ``FOIL_FIELDS``; ``sick_ad``: eq. 12 in real modal form, three
         2x2 diagonal blocks (made by ``optiride.simulate.modal_filter``). With
         recording, ``hist[n_signals, n_steps, n_candidates]`` receives ``HIST_SIGNALS``.
         The accumulators sum from the start and are zeroed when the scored record
-        begins (the jerk one step later: it is a difference within the record)."""
+        begins."""
         n = gains.shape[0]
         n_steps = force_out.shape[0]
         n_chunks = n // CHUNK
@@ -94,12 +94,10 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
         tf_x, tf_h0, tf_lo, tf_hi, tf_r = foils[0, 2], foils[0, 3], foils[0, 4], foils[0, 5], foils[0, 6] * dt
         fl_x, fl_h0, fl_lo, fl_hi, fl_r = foils[1, 2], foils[1, 3], foils[1, 4], foils[1, 5], foils[1, 6] * dt
         tf_s, fl_s = foils[0, 8], foils[1, 8]
+        tf_lag, fl_lag = foils[0, 12], foils[1, 12]
         # -Cp,min - sigma = cc + |alpha| (c1 + c2 |alpha|) - sig1 h, alpha in rad
         tf_cc, tf_c1, tf_c2 = foils[0, 9] - sig0, foils[0, 10] * deg, foils[0, 11] * deg * deg
         fl_cc, fl_c1, fl_c2 = foils[1, 9] - sig0, foils[1, 10] * deg, foils[1, 11] * deg * deg
-        tf_rtol, fl_rtol = tf_r * (1.0 - 1e-9), fl_r * (1.0 - 1e-9)
-        tf_hie, tf_loe = tf_hi - 1e-12, tf_lo + 1e-12
-        fl_hie, fl_loe = fl_hi - 1e-12, fl_lo + 1e-12
         cw0, cw1, cw2, cw3, dw0, dw1 = c_wva[0], c_wva[1], c_wva[2], c_wva[3], d_wva[0], d_wva[1]
         a00, a01, a02, a03 = ad[0, 0], ad[0, 1], ad[0, 2], ad[0, 3]
         a10, a11, a12, a13 = ad[1, 0], ad[1, 1], ad[1, 2], ad[1, 3]
@@ -135,9 +133,6 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                 if k == n_transient:
                     for r in range(R_ACC * CHUNK, R_G * CHUNK):
                         b[r] = 0.0
-                if k == n_transient + 1:
-                    for j in range(CHUNK):
-                        b[(R_ACC + A_JERK2) * CHUNK + j] = 0.0
                 fo0 = force_out[k, 0]
                 fo1 = force_out[k, 1]
                 fm0 = force_mid[k, 0]
@@ -185,25 +180,34 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     de = wva - b[S_EPREV * CHUNK + j]
                     dtf = d_a * b[S_DTF * CHUNK + j] + b[(R_G + 2) * CHUNK + j] * de
                     cmd = b[(R_G + 0) * CHUNK + j] * wva + b[S_ITF * CHUNK + j] + dtf
-                    new_tf = min(max(old_tf + min(max(cmd - old_tf, -tf_r), tf_r), tf_lo), tf_hi)
+                    stp = (cmd - old_tf) * tf_lag
+                    rate_tf = stp > tf_r or stp < -tf_r
+                    nw = old_tf + min(max(stp, -tf_r), tf_r)
+                    amp_tf = nw > tf_hi or nw < tf_lo
+                    new_tf = min(max(nw, tf_lo), tf_hi)
                     b[S_ITF * CHUNK + j] += b[(R_G + 1) * CHUNK + j] * wva + k_t * (new_tf - cmd)
                     b[S_DTF * CHUNK + j] = dtf
                     dfl = d_a * b[S_DFL * CHUNK + j] + b[(R_G + 5) * CHUNK + j] * de
                     cmd = b[(R_G + 6) * CHUNK + j] + (b[(R_G + 3) * CHUNK + j] * wva + b[S_IFL * CHUNK + j] + dfl)
-                    new_fl = min(max(old_fl + min(max(cmd - old_fl, -fl_r), fl_r), fl_lo), fl_hi)
+                    stp = (cmd - old_fl) * fl_lag
+                    rate_fl = stp > fl_r or stp < -fl_r
+                    nw = old_fl + min(max(stp, -fl_r), fl_r)
+                    amp_fl = nw > fl_hi or nw < fl_lo
+                    new_fl = min(max(nw, fl_lo), fl_hi)
                     b[S_IFL * CHUNK + j] += b[(R_G + 4) * CHUNK + j] * wva + k_t * (new_fl - cmd)
                     b[S_DFL * CHUNK + j] = dfl
                     # --- running sums for the metrics
                     b[(R_ACC + A_ABS) * CHUNK + j] += abs(wva)
                     b[(R_ACC + A_SQ) * CHUNK + j] += wva * wva
                     b[(R_ACC + A_AW2) * CHUNK + j] += aw * aw
-                    b[(R_ACC + A_JERK2) * CHUNK + j] += de * de
+                    vb = v3 - wva_x * v5          # vertical velocity at the WVA point
+                    b[(R_ACC + A_VEL2) * CHUNK + j] += vb * vb
                     rt = new_tf - old_tf
                     b[(R_ACC + A_TF + 0) * CHUNK + j] += old_tf
                     b[(R_ACC + A_TF + 1) * CHUNK + j] += old_tf * old_tf
                     b[(R_ACC + A_TF + 2) * CHUNK + j] += rt * rt
-                    b[(R_ACC + A_TF + 3) * CHUNK + j] += 1.0 if (new_tf >= tf_hie or new_tf <= tf_loe) else 0.0
-                    b[(R_ACC + A_TF + 4) * CHUNK + j] += 1.0 if abs(rt) >= tf_rtol else 0.0
+                    b[(R_ACC + A_TF + 3) * CHUNK + j] += 1.0 if amp_tf else 0.0
+                    b[(R_ACC + A_TF + 4) * CHUNK + j] += 1.0 if rate_tf else 0.0
                     b[(R_ACC + A_TF + 5) * CHUNK + j] += l_tf * l_tf
                     wet = htf > 0.0
                     b[(R_ACC + A_TF + 6) * CHUNK + j] += 0.0 if wet else 1.0
@@ -219,8 +223,8 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     b[(R_ACC + A_FL + 0) * CHUNK + j] += old_fl
                     b[(R_ACC + A_FL + 1) * CHUNK + j] += old_fl * old_fl
                     b[(R_ACC + A_FL + 2) * CHUNK + j] += rt * rt
-                    b[(R_ACC + A_FL + 3) * CHUNK + j] += 1.0 if (new_fl >= fl_hie or new_fl <= fl_loe) else 0.0
-                    b[(R_ACC + A_FL + 4) * CHUNK + j] += 1.0 if abs(rt) >= fl_rtol else 0.0
+                    b[(R_ACC + A_FL + 3) * CHUNK + j] += 1.0 if amp_fl else 0.0
+                    b[(R_ACC + A_FL + 4) * CHUNK + j] += 1.0 if rate_fl else 0.0
                     b[(R_ACC + A_FL + 5) * CHUNK + j] += l_fl * l_fl
                     wet = hfl > 0.0
                     b[(R_ACC + A_FL + 6) * CHUNK + j] += 0.0 if wet else 1.0
@@ -229,7 +233,7 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     b[(R_ACC + A_FL + 7) * CHUNK + j] += 1.0 if (wet and mg > 0.0) else 0.0
                     zz = min(max(mg * inv_w, -1.0), 1.0)
                     b[(R_ACC + A_FL + 8) * CHUNK + j] += (0.5 + zz * (0.75 - 0.25 * zz * zz)) if wet else 0.0
-                    if RECORD:
+                    if RECORD and not dead:
                         col = lo + j
                         hist[0, k, col] = wva
                         hist[1, k, col] = aw
@@ -245,9 +249,12 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     b[S_ATF * CHUNK + j] = new_tf
                     b[S_AFL * CHUNK + j] = new_fl
                     b[S_EPREV * CHUNK + j] = wva
-                    # --- plant: one ZOH step, wave force at mid-step, actuator force held
-                    u0 = fm0 + fa3
-                    u1 = fm1 + fa5
+                    # --- plant: one ZOH step, wave force at mid-step, actuator force over
+                    # the step with the angle's ramp averaged (trapezoid)
+                    lm_tf = tf_g * (aoa_tf + 0.5 * (new_tf - old_tf)) if htf > 0.0 else 0.0
+                    lm_fl = fl_g * (aoa_fl + 0.5 * (new_fl - old_fl)) if hfl > 0.0 else 0.0
+                    u0 = fm0 + (lm_tf + lm_fl)
+                    u1 = fm1 + (-tf_x * lm_tf - fl_x * lm_fl)
                     b[0 * CHUNK + j] = a00 * h3 + a01 * v3 + a02 * h5 + a03 * v5 + b00 * u0 + b01 * u1
                     b[1 * CHUNK + j] = a10 * h3 + a11 * v3 + a12 * h5 + a13 * v5 + b10 * u0 + b11 * u1
                     b[2 * CHUNK + j] = a20 * h3 + a21 * v3 + a22 * h5 + a23 * v5 + b20 * u0 + b21 * u1

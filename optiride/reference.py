@@ -11,10 +11,12 @@ The loop at step k (t = k dt), the same in the kernel:
     zero when out of the water);
  2. forces = wave forces at t_k + actuator forces; WVA = C_wva x + D_wva F (eq. 14);
  3. the eq. 12 filter gives the weighted acceleration;
- 4. each PID computes its command from the WVA; the actuator moves (rate, amplitude
-    saturation); the integrator is corrected by back-calculation;
+ 4. each PID computes its command from the WVA; the actuator moves (first-order servo
+    lag, rate and amplitude saturation); the integrator is corrected by
+    back-calculation;
  5. the plant advances one ZOH step under the wave force at t_k + dt/2 plus the
-    actuator force held from step 2.
+    actuator force over the step: the foil's incidence of step 1 with the angle's
+    ramp from its old to its new value averaged (trapezoid), zero if out of water.
 """
 
 from __future__ import annotations
@@ -69,16 +71,18 @@ def simulate_one(prepared, gains_row, pid=PIDStructure()):
     x = [0.0, 0.0, 0.0, 0.0]                      # x3, dx3, x5, dx5
     z = np.zeros(p.sick_ad.shape[0])              # eq. 12 filter state
     angle = {name: min(max(u0, f.angle_min), f.angle_max) for name, f, _, u0 in foils}
+    lag = {name: act.servo_factor(f.servo_time, dt) for name, f, _, _ in foils}
     integ = {"tf": 0.0, "fl": 0.0}
     deriv = {"tf": 0.0, "fl": 0.0}
     e_prev = 0.0
     n = p.n_steps
-    keys = ["wva", "aw"] + [f"{nm}_{q}" for nm in ("tf", "fl")
-                            for q in ("angle", "new_angle", "h", "aoa", "lift")]
+    keys = ["wva", "aw", "v_bow"] + [f"{nm}_{q}" for nm in ("tf", "fl")
+                                     for q in ("angle", "new_angle", "h", "aoa", "lift",
+                                               "rate_active", "amp_active")]
     hist = {k: np.zeros(n) for k in keys}
     for k in range(n):
         x3, dx3, x5, dx5 = x
-        # 1. foils
+        # 1. foils at t_k
         state = {name: _foil_step(foil, angle[name], x3, dx3, x5, dx5, foil.eta[k], speed)
                  for name, foil, _, _ in foils}
         l_tf, l_fl = state["tf"][2], state["fl"][2]
@@ -93,21 +97,29 @@ def simulate_one(prepared, gains_row, pid=PIDStructure()):
         aw = float(p.sick_c @ z + p.sick_d * wva)
         z = p.sick_ad @ z + p.sick_bd * wva
         hist["wva"][k], hist["aw"][k] = wva, aw
-        # 4. controllers and actuators
+        hist["v_bow"][k] = dx3 - p.wva_x * dx5      # vertical velocity at the WVA point
+        # 4. controllers and actuators; the lift over the step follows the angle's ramp
+        mid = {}
         for name, foil, (kp, ki, kd), u0 in foils:
             h, aoa, lift = state[name]
             deriv[name] = a_d * deriv[name] + b_d * kd * (wva - e_prev)
             command = u0 + foil.sign * (kp * wva + integ[name] + deriv[name])
-            new = act.actuator_step(angle[name], command, foil.rate_max, foil.angle_min,
-                                    foil.angle_max, dt)
+            new, rate_active, amp_active = act.actuator_update(
+                angle[name], command, foil.rate_max, foil.angle_min, foil.angle_max, dt,
+                lag[name])
             integ[name] += dt * ki * wva + k_t * foil.sign * (new - command)
+            wet = foil.present and h > 0.0
+            mid[name] = foil.lift_gain * (aoa + 0.5 * (new - angle[name])) if wet else 0.0
             for q, v in (("angle", angle[name]), ("new_angle", new), ("h", h), ("aoa", aoa),
-                         ("lift", lift)):
+                         ("lift", lift), ("rate_active", rate_active),
+                         ("amp_active", amp_active)):
                 hist[f"{name}_{q}"][k] = v
             angle[name] = new
         e_prev = wva
-        # 5. plant: one ZOH step, wave force at mid-step, actuator force held
-        u = [p.force_mid[k, 0] + f3, p.force_mid[k, 1] + f5]
+        # 5. plant: one ZOH step, wave force at mid-step, actuator force averaged
+        m3 = mid["tf"] + mid["fl"]
+        m5 = -p.tfoil.x * mid["tf"] - p.flaps.x * mid["fl"]
+        u = [p.force_mid[k, 0] + m3, p.force_mid[k, 1] + m5]
         x = [_affine(ad[i] + bd[i], x + u) for i in range(4)]
     return _metrics_from_histories(p, hist), False, hist
 
@@ -120,10 +132,10 @@ def _metrics_from_histories(p, hist):
     m = {}
     m["wva_mean_abs_ms2"] = float(np.mean(np.abs(wva)))
     m["wva_rms_ms2"] = float(np.sqrt(np.mean(wva**2)))
-    jerk = np.diff(wva) / dt
-    w_fd = math.sqrt(np.mean(jerk**2) / np.mean(wva**2)) if np.mean(wva**2) > 0 else 0.0
-    # Finite differences see omega as (2/dt) sin(omega dt/2): undo that for a sinusoid.
-    m["wva_freq_rad_s"] = 2.0 / dt * math.asin(min(1.0, w_fd * dt / 2.0))
+    # Mean frequency of the WVA: sqrt(E[a^2] / E[v^2]), v the vertical velocity at the
+    # WVA point (a = dv/dt): exact for a sinusoid, and v stays smooth where a jumps.
+    v = hist["v_bow"][rec]
+    m["wva_freq_rad_s"] = math.sqrt(np.mean(wva**2) / np.mean(v**2)) if np.mean(v**2) > 0 else 0.0
     m["msdv_ms15"] = float(math.sqrt(np.sum(hist["aw"][rec] ** 2) * dt))
     for name, foil in (("tf", p.tfoil), ("fl", p.flaps)):
         ang = hist[f"{name}_angle"][rec]
@@ -143,11 +155,8 @@ def _metrics_from_histories(p, hist):
         m[f"{name}_angle_mean_rad"] = float(np.mean(ang))
         m[f"{name}_angle_rms_rad"] = float(np.sqrt(np.mean(ang**2)))
         m[f"{name}_rate_rms_rad_s"] = float(np.sqrt(np.mean(rate**2)))
-        eps = 1e-12
-        at_amp = (new >= foil.angle_max - eps) | (new <= foil.angle_min + eps)
-        at_rate = np.abs(new - ang) >= foil.rate_max * dt * (1.0 - 1e-9)
-        m[f"{name}_frac_amp_limit"] = float(np.mean(at_amp))
-        m[f"{name}_frac_rate_limit"] = float(np.mean(at_rate))
+        m[f"{name}_frac_amp_limit"] = float(np.mean(hist[f"{name}_amp_active"][rec]))
+        m[f"{name}_frac_rate_limit"] = float(np.mean(hist[f"{name}_rate_active"][rec]))
         m[f"{name}_lift_rms_kn"] = float(np.sqrt(np.mean(lift**2)))
         wet = h > 0.0
         m[f"{name}_frac_emerged"] = float(np.mean(~wet))

@@ -32,11 +32,13 @@ from scipy.linalg import cdf2rdf
 from . import kernel
 from .comfort import msi_percent
 from .conditions import PreparedCondition, SeaCondition, prepare_condition
+from .actuators import servo_factor
 from .controllers import GAIN_COLUMNS, PIDStructure, validate_gains
 
 #: Default time step [s]: halving it changes no metric by more than 1 %
-#: (tests/test_convergence.py).
-DEFAULT_DT = 0.05
+#: (tests/test_core_convergence.py; at 0.05 s a rate-limit fraction moves by 0.013 and
+#: the largest T-foil incidence by 1.7 %).
+DEFAULT_DT = 0.025
 
 METRIC_UNITS = {
     "wva_mean_abs_ms2": "m/s^2", "wva_rms_ms2": "m/s^2", "wva_freq_rad_s": "rad/s",
@@ -81,7 +83,8 @@ def _foil_table(p):
     rows = []
     for f in (p.tfoil, p.flaps):
         rows.append([1.0 if f.present else 0.0, f.lift_gain, f.x, f.depth, f.angle_min,
-                     f.angle_max, f.rate_max, 1.0 if f.flow_terms else 0.0, f.sign, *f.cpmin])
+                     f.angle_max, f.rate_max, 1.0 if f.flow_terms else 0.0, f.sign, *f.cpmin,
+                     servo_factor(f.servo_time, p.dt)])
     return np.array(rows, dtype=float)
 
 
@@ -95,11 +98,10 @@ def finalise(acc, prepared):
     m["wva_mean_abs_ms2"] = a[:, kernel.A_ABS] / n
     ms = a[:, kernel.A_SQ] / n
     m["wva_rms_ms2"] = np.sqrt(ms)
+    # mean frequency sqrt(E[a^2] / E[v^2]), v the vertical velocity at the WVA point
+    vel2 = a[:, kernel.A_VEL2]
     with np.errstate(invalid="ignore", divide="ignore"):
-        # the kernel sums (WVA_k - WVA_k-1)^2: divide by dt^2 for the jerk
-        w_fd = np.where(ms > 0, np.sqrt(a[:, kernel.A_JERK2] / (dt * dt) / (n - 1.0)
-                                        / np.where(ms > 0, ms, 1.0)), 0.0)
-    m["wva_freq_rad_s"] = 2.0 / dt * np.arcsin(np.minimum(1.0, w_fd * dt / 2.0))
+        m["wva_freq_rad_s"] = np.where(vel2 > 0, np.sqrt(a[:, kernel.A_SQ] / np.where(vel2 > 0, vel2, 1.0)), 0.0)
     m["msdv_ms15"] = np.sqrt(a[:, kernel.A_AW2] * dt)
     for pre, base, foil in (("tf", kernel.A_TF, p.tfoil), ("fl", kernel.A_FL, p.flaps)):
         m[f"{pre}_angle_mean_rad"] = a[:, base] / n
@@ -160,7 +162,7 @@ def run_kernel(prepared, gains, pid=PIDStructure(), record=False):
     sad, sbd, sc = modal_filter(p.sick_ad, p.sick_bd, p.sick_c)
     fn = kernel.get_kernel(record, p.tfoil.flow_terms, p.flaps.flow_terms)
     fn(padded, p.ad, p.bd, p.c_wva, p.d_wva, p.force_out, p.force_mid, p.tfoil.eta, p.flaps.eta,
-       _foil_table(p), sad, sbd, sc, float(p.sick_d), p.dt, p.speed, p.n_transient,
+       _foil_table(p), sad, sbd, sc, float(p.sick_d), p.dt, p.speed, p.wva_x, p.n_transient,
        pid.derivative_filter_s, pid.tracking_time_s, acc, div, hist)
     return acc[:n], div[:n], (hist[:, :, :n] if record else None)
 
@@ -200,7 +202,7 @@ class BatchSimulator:
         for i, c in enumerate(conditions):
             if not isinstance(c, SeaCondition):
                 raise ValueError(f"conditions[{i}] must be a SeaCondition, got {type(c).__name__}")
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        if isinstance(dt, bool) or not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
         self.vessel = vessel
         self.dt = float(dt)

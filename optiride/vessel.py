@@ -151,6 +151,7 @@ class Foil:
     flow_terms: whether eq. 17's incidence terms (-x5 - atan(v/U)) apply,
     feedback_sign: +1 or -1, the sign of the PID output that opposes a positive WVA,
     lift_scale: calibrated multiplier on the lift effectiveness (1 = as given),
+    servo_time [s]: time constant of the servo's first-order lag (0: none),
     cpmin0/1/2: -Cp,min(alpha) = cpmin0 + cpmin1 |alpha_deg| + cpmin2 alpha_deg^2.
     """
 
@@ -165,6 +166,7 @@ class Foil:
     flow_terms: bool
     feedback_sign: float
     lift_scale: float = 1.0
+    servo_time: float = 0.1
     cpmin0: float = 0.41
     cpmin1: float = 0.16
     cpmin2: float = 0.035
@@ -180,6 +182,8 @@ class Foil:
         for name in ("area", "cl_alpha", "rate_max", "lift_scale"):
             if getattr(self, name) <= 0.0:
                 raise ValueError(f"{self.name}.{name} must be > 0, got {getattr(self, name)!r}")
+        if self.servo_time < 0.0:
+            raise ValueError(f"{self.name}.servo_time must be >= 0 s, got {self.servo_time!r}")
         if self.depth < 0.0:
             raise ValueError(f"{self.name}.depth must be >= 0 m, got {self.depth!r}")
         if not self.angle_min < self.angle_max:
@@ -266,7 +270,7 @@ HULL_UNITS = {"m33": "t", "m55": "t m^2", "c33": "kN/m", "c55": "kN m/rad", "c35
               "b33": "kN s/m", "b55": "kN m s/rad", "b35": "kN s", "b53": "kN s", "xc": "m",
               "damping_scale": "-"}
 FOIL_UNITS = {"area": "m^2", "cl_alpha": "1/rad", "x": "m", "depth": "m", "angle_min": "rad",
-              "angle_max": "rad", "rate_max": "rad/s", "lift_scale": "-", "feedback_sign": "-",
+              "angle_max": "rad", "rate_max": "rad/s", "lift_scale": "-", "servo_time": "s", "feedback_sign": "-",
               "cpmin0": "-", "cpmin1": "1/deg", "cpmin2": "1/deg^2"}
 
 _HULL_REQUIRED = ("m33", "m55", "c33", "c55", "c35", "c53", "a33", "a55", "a35", "a53",
@@ -306,9 +310,14 @@ def _foil_from_table(table, name):
     flow = table.get("flow_terms", name == "tfoil")
     if not isinstance(flow, bool):
         raise ValueError(f"{where}.flow_terms must be true or false, got {flow!r}")
-    extra = {k: _number(table, k, where) for k in ("feedback_sign", "lift_scale", "cpmin0",
-                                                    "cpmin1", "cpmin2") if k in table}
+    optional = ("feedback_sign", "lift_scale", "cpmin0", "cpmin1", "cpmin2")
+    unknown = set(table) - set(_FOIL_REQUIRED) - set(optional) - {"flow_terms", "servo_time_s"}
+    if unknown:
+        raise ValueError(f"{where}: unknown field(s) {sorted(unknown)}")
+    extra = {k: _number(table, k, where) for k in optional if k in table}
     extra.setdefault("feedback_sign", -1.0 if name == "tfoil" else 1.0)
+    if "servo_time_s" in table:
+        extra["servo_time"] = _number(table, "servo_time_s", where)
     return Foil(name=name, area=vals["area"], cl_alpha=vals["cl_alpha"], x=vals["x"],
                 depth=vals["depth"], angle_min=math.radians(vals["angle_min_deg"]),
                 angle_max=math.radians(vals["angle_max_deg"]),
@@ -322,6 +331,10 @@ def vessel_from_dict(data, origin="vessel"):
     """
     if not isinstance(data, dict):
         raise ValueError(f"{origin}: the top level must be a table")
+    unknown = set(data) - {"name", "hull", "wva", "forces", "tfoil", "flaps", "sources"}
+    if unknown:
+        raise ValueError(f"{origin}: unknown table(s) or field(s) {sorted(unknown)}; "
+                         f"expected name, hull, wva, forces, tfoil, flaps, sources")
     try:
         hull_t = data["hull"]
     except KeyError:

@@ -47,10 +47,9 @@ SEA_STATES = {
 
 def sea_state(ssn):
     """The :class:`SeaState` for a sea state number (4, 5 or 6)."""
-    try:
-        return SEA_STATES[int(ssn)]
-    except (KeyError, TypeError, ValueError):
-        raise ValueError(f"unknown sea state ssn={ssn!r}; known: {sorted(SEA_STATES)}") from None
+    if isinstance(ssn, bool) or not isinstance(ssn, (int, np.integer)) or int(ssn) not in SEA_STATES:
+        raise ValueError(f"unknown sea state ssn={ssn!r}; known: {sorted(SEA_STATES)}")
+    return SEA_STATES[int(ssn)]
 
 
 # ---------------------------------------------------------------------------------------

@@ -12,6 +12,8 @@ import math
 import numpy as np
 import pytest
 
+from optiride.actuators import servo_factor
+
 from optiride.conditions import SeaCondition
 from optiride.simulate import METRICS, BatchSimulator
 from optiride.statespace import ship_state_space
@@ -53,9 +55,9 @@ def test_zero_gains_hold_the_actuators_fixed(ferry, fl_mean_deg):
         assert m[k] == 0.0, k
     assert m["fl_angle_mean_rad"] == pytest.approx(mean, rel=1e-12, abs=0.0)
     assert m["fl_angle_rms_rad"] == pytest.approx(mean, rel=1e-12, abs=0.0)
-    # Flaps held at a stop (0 or 15 deg) count as amplitude-limited every step.
-    at_stop = fl_mean_deg in (0.0, 15.0)
-    assert m["fl_frac_amp_limit"] == (1.0 if at_stop else 0.0)
+    # Flaps held at a stop (0 or 15 deg) rest there: a limit counts only when it cuts
+    # the actuator's step (actuators.actuator_update), which a held command never does.
+    assert m["fl_frac_amp_limit"] == 0.0
     # A fixed T-foil is still a damper (eq. 17 flow terms): its incidence and lift move.
     assert m["tf_aoa_rms_rad"] > 0.0 and m["tf_lift_rms_kn"] > 0.0
 
@@ -183,35 +185,37 @@ def _feedthrough(prepared, foil):
 def test_sampled_loop_chatter_limit(calm_sim, foil, term):
     """The sampled loop's stability limit for proportional or derivative feedback.
 
-    WVA_k contains D * lift(angle_k) (eq. 14's feedthrough) and the PID sets
-    angle_{k+1} from WVA_k with the sign s that opposes the WVA: at the Nyquist
-    frequency the loop multiplies an alternating error by -L, L = K * g * |d_wva @
-    (1, -x)|, K the PID's gain there: Kp, or 2 Kd / (2 Tf + dt) for the backward-Euler
-    filtered derivative D_k = Tf/(Tf+dt) D_{k-1} + Kd (e_k - e_{k-1})/(Tf+dt) driven by
-    e_k = (-1)^k. L < 1: the calm-water step response dies out; L > 1: a period-2
-    chatter grows until the rate limit caps it (the actuator then slews at rate_max
-    every step). The plant's own response over one step shifts the limit slightly,
-    hence the factors 0.8 and 1.25 rather than 1 -/+ epsilon.
-
-    (The study's DEFAULT_BOUNDS reach beyond these limits; such candidates chatter at
-    the sampling frequency and their metrics depend on dt by construction.)"""
+    WVA_k contains D * lift(angle_k) (eq. 14's feedthrough) and the PID sets the
+    servo's command from WVA_k with the sign s that opposes the WVA; the first-order
+    servo moves the fraction lam = 1 - exp(-dt/tau) of the way per step. At the Nyquist
+    frequency the loop maps an alternating angle a_k to a_{k+1} = ((1 - lam) - lam L) a_k,
+    L = K * g * |d_wva @ (1, -x)|, K the PID's gain there: Kp, or 2 Kd / (2 Tf + dt)
+    for the backward-Euler filtered derivative D_k = Tf/(Tf+dt) D_{k-1} + Kd (e_k -
+    e_{k-1})/(Tf+dt) driven by e_k = (-1)^k. L < (2 - lam) / lam: the calm-water step
+    response dies out; beyond, a period-2 chatter grows until the rate limit caps it
+    (the actuator then slews at rate_max every step). The plant's own response over one
+    step shifts the limit slightly. Without the servo lag (lam = 1) the limit would be
+    L = 1, inside the study's default bounds: a gain 1.25 times that must now settle,
+    and a gain 1.5 times the lagged limit must chatter (the rate and amplitude limits
+    then cap the oscillation: the actuator slews at more than half its rate limit on
+    average)."""
     p = calm_sim.prepared[0]
     f = getattr(p, "tfoil" if foil == "tfoil" else "flaps")
+    lam = servo_factor(f.servo_time, p.dt)
     loop = _feedthrough(p, f)
-    if term == "kp":
-        limit = 1.0 / loop
-    else:
-        limit = (2 * calm_sim.pid.derivative_filter_s + p.dt) / (2 * loop)
+    scale = 1.0 if term == "kp" else (2 * calm_sim.pid.derivative_filter_s + p.dt) / 2.0
+    unlagged_limit = scale / loop
+    lagged_limit = scale * (2.0 - lam) / (lam * loop)
     col = (0 if foil == "tfoil" else 3) + (0 if term == "kp" else 2)
     rows = np.tile(gains(fl_mean_deg=10.0), (2, 1))
-    rows[0, col] = 0.8 * limit
-    rows[1, col] = 1.25 * limit
+    rows[0, col] = 1.25 * unlagged_limit
+    rows[1, col] = 1.5 * lagged_limit
     res = calm_sim.run(rows)
     pre = "tf" if foil == "tfoil" else "fl"
     assert res.metrics["wva_mean_abs_ms2"][0, 0] < 1e-9
     assert res.metrics[f"{pre}_rate_rms_rad_s"][0, 0] < 1e-9
     assert res.metrics["wva_mean_abs_ms2"][1, 0] > 1e-3
-    assert res.metrics[f"{pre}_rate_rms_rad_s"][1, 0] > 0.99 * f.rate_max
+    assert res.metrics[f"{pre}_rate_rms_rad_s"][1, 0] > 0.5 * f.rate_max
 
 
 # ---------------------------------------------------------------------------------------

@@ -216,16 +216,15 @@ def test_diverged_run_flagged_by_both(ferry, with_actuators):
     for i in range(2):
         m_ref, div_ref, h_ref = simulate_one(sim.prepared[0], gains[i], sim.pid)
         assert div_ref and m_ref is None
-        # Both cross the divergence threshold at the same step. The reference stops
-        # recording there; what the kernel records for a dead candidate afterwards is
-        # unspecified (its lanes may run on), so only the steps up to it are compared.
+        # Both cross the divergence threshold at the same step and record nothing from
+        # it on (the reference stops there; the kernel flags the lane dead).
         wva = res.histories[i][0]["wva_ms2"]
         last = np.flatnonzero(h_ref["wva"])[-1]
         assert last < sim.prepared[0].n_steps - 1
         scale = np.max(np.abs(h_ref["wva"]))
         np.testing.assert_allclose(wva[:last + 1], h_ref["wva"][:last + 1], rtol=0,
                                    atol=RTOL * scale)
-        assert not abs(wva[last + 1]) < DIVERGENCE_WVA
+        assert np.all(wva[last + 1:] == 0.0)
 
 
 # ---------------------------------------------------------------------------------------
