@@ -14,7 +14,9 @@ the physics so that positive gains oppose the acceleration at the WVA point):
 
 u0 = 0 for the T-foil, fl_mean for the flaps (they deflect down only, 0-15 deg, so they
 work about a mean deflection). Anti-windup by back-calculation: the integrator is
-driven by (alpha - u) / Tt, alpha the position the actuator actually reached.
+driven by (u_eff - u) / Tt, u_eff the command that would have produced the step the
+actuator actually made had no limit cut it (so the servo's lag alone does not wind the
+integrator back; only the rate and amplitude limits do).
 Discretisation at step dt: backward Euler for the derivative filter, forward Euler for
 the integrator (a sampled controller).
 """
@@ -72,7 +74,7 @@ def validate_gains(gains):
 def pid_coefficients(derivative_filter_s, tracking_time_s, dt):
     """Coefficients of the sampled PID at step dt [s]: (a_d, b_d, k_t) with
     D_k = a_d D_{k-1} + b_d Kd (e_k - e_{k-1})  (backward Euler of Kd s / (Tf s + 1)),
-    I_{k+1} = I_k + dt Ki e_k + k_t s (alpha_{k+1} - u_k)  (back-calculation, k_t = dt/Tt)."""
+    I_{k+1} = I_k + dt Ki e_k + k_t s (u_eff - u_k)  (back-calculation, k_t = dt/Tt)."""
     a_d = derivative_filter_s / (derivative_filter_s + dt)
     b_d = 1.0 / (derivative_filter_s + dt)
     k_t = dt / tracking_time_s

@@ -37,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import waves
-from .actuators import lift_coefficient
+from .actuators import lift_coefficient, servo_factor
 from .comfort import SICKNESS_FILTER, msi_percent
 from .constants import knots_to_ms
 from .conditions import force_gains
@@ -199,6 +199,7 @@ class _LoopFoil(NamedTuple):
     gain: float         # 0.5 rho A C_La U^2 * lift_scale [kN/rad]
     dirn: np.ndarray    # (1, -x): heave force and pitch moment per kN of lift
     flow: np.ndarray    # eq. 17 linearised, over (x3, dx3, x5, dx5); zero without flow terms
+    tau: float          # servo time constant [s] (0: none)
 
 
 def _loop_foils(vessel, speed, g):
@@ -210,7 +211,7 @@ def _loop_foils(vessel, speed, g):
         flow = (np.array([0.0, 1.0 / speed, 1.0, -foil.x / speed]) if foil.flow_terms
                 else np.zeros(4))
         out.append(_LoopFoil(tag, foil.feedback_sign, *map(float, k), gain,
-                             np.array([1.0, -foil.x]), flow))
+                             np.array([1.0, -foil.x]), flow, float(foil.servo_time)))
     return out
 
 
@@ -219,8 +220,7 @@ def _state_names(foils, sampled):
     (sampled loop only), an integrator per foil with Ki != 0, a derivative-filter state
     per foil with Kd != 0 and, sampled, the previous WVA for the derivative."""
     names = ["x3", "dx3", "x5", "dx5"]
-    if sampled:
-        names += [f"{f.tag}_angle" for f in foils]
+    names += [f"{f.tag}_angle" for f in foils if sampled or f.tau > 0.0]
     names += [f"{f.tag}_int" for f in foils if f.ki]
     names += [f"{f.tag}_der" for f in foils if f.kd]
     if sampled and any(f.kd for f in foils):
@@ -241,33 +241,44 @@ def _outputs(e, x, angle, foils):
 
 def _sampled_step(xi, f_out, f_mid, *, idx, foils, plant, pid_tf, dt):
     """One step k -> k+1 of the kernel's loop, linearised (see ``optiride.reference``):
-    WVA from the state and the applied angles, the PIDs' commands become the next
-    angles, the plant advances under the wave force at t_k + dt/2 and the held lift."""
+    WVA from the state and the applied angles, each servo closes the fraction
+    1 - exp(-dt/tau) of the gap to its PID's command, the plant advances under the
+    wave force at t_k + dt/2 and the lift with the angle's ramp averaged."""
     ad, bd, c_wva, d_wva = plant
     x = xi[:4]
     angle = {f.tag: xi[idx[f"{f.tag}_angle"]] for f in foils}
     f_act = sum((f.dirn * f.gain * (angle[f.tag] - f.flow @ x) for f in foils), np.zeros(2))
     e = c_wva @ x + d_wva @ (f_out + f_act)
     new = np.zeros_like(xi)
+    f_step = np.zeros(2)
     for f in foils:
         integ = xi[idx[f"{f.tag}_int"]] if f.ki else 0.0
         der = 0.0
         if f.kd:
             der = (pid_tf * xi[idx[f"{f.tag}_der"]] + f.kd * (e - xi[idx["e_prev"]])) / (pid_tf + dt)
             new[idx[f"{f.tag}_der"]] = der
-        new[idx[f"{f.tag}_angle"]] = f.sign * (f.kp * e + integ + der)
+        command = f.sign * (f.kp * e + integ + der)
+        lam = servo_factor(f.tau, dt)
+        new_angle = angle[f.tag] + lam * (command - angle[f.tag])
+        new[idx[f"{f.tag}_angle"]] = new_angle
+        mean_angle = angle[f.tag] + 0.5 * (new_angle - angle[f.tag])
+        f_step = f_step + f.dirn * f.gain * (mean_angle - f.flow @ x)
         if f.ki:
             new[idx[f"{f.tag}_int"]] = integ + dt * f.ki * e
     if "e_prev" in idx:
         new[idx["e_prev"]] = e
-    new[:4] = ad @ x + bd @ (f_mid + f_act)
+    new[:4] = ad @ x + bd @ (f_mid + f_step)
     return new, _outputs(e, x, angle, foils)
 
 
 def _continuous_step(xi, f_out, f_mid, *, idx, foils, plant, pid_tf, dt=None):
-    """The time derivative of the ideal continuous loop. Each angle is
-    alpha = s (K0 e + Ki int - Kd/Tf der), K0 = Kp + Kd/Tf (der' = (e - der)/Tf), and
-    e = C x + D (F + f_act(alpha)) holds alpha: this algebraic loop is solved for e."""
+    """The time derivative of the ideal continuous loop. Each PID's command is
+    u = s (K0 e + Ki int - Kd/Tf der), K0 = Kp + Kd/Tf (der' = (e - der)/Tf). With a
+    servo lag the angle is a state, alpha' = (u - alpha) / tau; without one alpha = u,
+    and e = C x + D (F + f_act(alpha)) holds alpha: that algebraic loop is solved."""
+    if any(f.tau > 0.0 for f in foils):
+        return _continuous_step_lagged(xi, f_out, f_mid, idx=idx, foils=foils, plant=plant,
+                                       pid_tf=pid_tf)
     a, b, c_wva, d_wva = plant
     x = xi[:4]
     e_free, loop_gain, rest = c_wva @ x + d_wva @ f_out, 0.0, {}
@@ -287,6 +298,28 @@ def _continuous_step(xi, f_out, f_mid, *, idx, foils, plant, pid_tf, dt=None):
             new[idx[f"{f.tag}_int"]] = e
         if f.kd:
             new[idx[f"{f.tag}_der"]] = (e - xi[idx[f"{f.tag}_der"]]) / pid_tf
+    new[:4] = a @ x + b @ (f_mid + f_act)
+    return new, _outputs(e, x, angle, foils)
+
+
+def _continuous_step_lagged(xi, f_out, f_mid, *, idx, foils, plant, pid_tf):
+    """The continuous loop with servo lags (every foil's angle a state)."""
+    a, b, c_wva, d_wva = plant
+    x = xi[:4]
+    angle = {f.tag: xi[idx[f"{f.tag}_angle"]] for f in foils}
+    f_act = sum((f.dirn * f.gain * (angle[f.tag] - f.flow @ x) for f in foils), np.zeros(2))
+    e = c_wva @ x + d_wva @ (f_out + f_act)
+    new = np.zeros_like(xi)
+    for f in foils:
+        integ = xi[idx[f"{f.tag}_int"]] if f.ki else 0.0
+        der = xi[idx[f"{f.tag}_der"]] if f.kd else 0.0
+        command = f.sign * ((f.kp + f.kd / pid_tf) * e + f.ki * integ - f.kd / pid_tf * der)
+        tau = f.tau if f.tau > 0.0 else 1e-6
+        new[idx[f"{f.tag}_angle"]] = (command - angle[f.tag]) / tau
+        if f.ki:
+            new[idx[f"{f.tag}_int"]] = e
+        if f.kd:
+            new[idx[f"{f.tag}_der"]] = (e - der) / pid_tf
     new[:4] = a @ x + b @ (f_mid + f_act)
     return new, _outputs(e, x, angle, foils)
 
@@ -338,7 +371,7 @@ def predict(vessel, condition, gains=None, pid=PIDStructure(), dt=None, n_freq=6
 
     Returns a dict: ``wva_mean_square_m2s4`` [m^2/s^4], ``wva_rms_ms2``,
     ``wva_mean_abs_ms2`` (Gaussian, sqrt(2/pi) rms) [m/s^2], ``wva_freq_rad_s``
-    (sqrt(m2/m0), the simulator's jerk-based frequency), ``msi_pct`` (from mean |WVA|
+    (sqrt(m0/m_-2), the simulator's mean frequency), ``msi_pct`` (from mean |WVA|
     and that frequency), ``weighted_rms_ms2`` (eq. 12), ``msdv_ms15`` over the record
     [m/s^1.5], the rms of each of ``OUTPUTS`` named as the simulator's metrics
     (``tf_angle_rms_rad``, ``tf_aoa_rms_rad``, ``tf_lift_rms_kn``, ...), ``omega_e`` [rad/s] and
@@ -358,12 +391,9 @@ def predict(vessel, condition, gains=None, pid=PIDStructure(), dt=None, n_freq=6
     ms = np.trapezoid(s_y, w, axis=0)
     s_wva = s_y[:, 0]
     m0 = ms[0]
-    m2 = np.trapezoid(w**2 * s_wva, w)
-    if dt is not None:  # the simulator's finite-difference jerk, undone for a sinusoid
-        m2 = np.trapezoid((2.0 / dt * np.sin(w * dt / 2)) ** 2 * s_wva, w)
-        freq = 2.0 / dt * math.asin(min(1.0, math.sqrt(m2 / m0) * dt / 2))
-    else:
-        freq = math.sqrt(m2 / m0)
+    # The simulator's mean frequency sqrt(E[a^2] / E[v^2]), v = the bow velocity whose
+    # spectrum is S_a / omega^2: sqrt(m0 / m_-2).
+    freq = math.sqrt(m0 / np.trapezoid(s_wva / w**2, w))
     weighted_ms = np.trapezoid(np.abs(sickness_filter_response(w)) ** 2 * s_wva, w)
     rms = math.sqrt(m0)
     mean_abs = math.sqrt(2.0 / math.pi) * rms

@@ -95,6 +95,7 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
         fl_x, fl_h0, fl_lo, fl_hi, fl_r = foils[1, 2], foils[1, 3], foils[1, 4], foils[1, 5], foils[1, 6] * dt
         tf_s, fl_s = foils[0, 8], foils[1, 8]
         tf_lag, fl_lag = foils[0, 12], foils[1, 12]
+        tf_ilag, fl_ilag = 1.0 / tf_lag, 1.0 / fl_lag
         # -Cp,min - sigma = cc + |alpha| (c1 + c2 |alpha|) - sig1 h, alpha in rad
         tf_cc, tf_c1, tf_c2 = foils[0, 9] - sig0, foils[0, 10] * deg, foils[0, 11] * deg * deg
         fl_cc, fl_c1, fl_c2 = foils[1, 9] - sig0, foils[1, 10] * deg, foils[1, 11] * deg * deg
@@ -185,7 +186,7 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     nw = old_tf + min(max(stp, -tf_r), tf_r)
                     amp_tf = nw > tf_hi or nw < tf_lo
                     new_tf = min(max(nw, tf_lo), tf_hi)
-                    b[S_ITF * CHUNK + j] += b[(R_G + 1) * CHUNK + j] * wva + k_t * (new_tf - cmd)
+                    b[S_ITF * CHUNK + j] += b[(R_G + 1) * CHUNK + j] * wva + k_t * ((new_tf - old_tf) * tf_ilag - (cmd - old_tf))
                     b[S_DTF * CHUNK + j] = dtf
                     dfl = d_a * b[S_DFL * CHUNK + j] + b[(R_G + 5) * CHUNK + j] * de
                     cmd = b[(R_G + 6) * CHUNK + j] + (b[(R_G + 3) * CHUNK + j] * wva + b[S_IFL * CHUNK + j] + dfl)
@@ -194,7 +195,7 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     nw = old_fl + min(max(stp, -fl_r), fl_r)
                     amp_fl = nw > fl_hi or nw < fl_lo
                     new_fl = min(max(nw, fl_lo), fl_hi)
-                    b[S_IFL * CHUNK + j] += b[(R_G + 4) * CHUNK + j] * wva + k_t * (new_fl - cmd)
+                    b[S_IFL * CHUNK + j] += b[(R_G + 4) * CHUNK + j] * wva + k_t * ((new_fl - old_fl) * fl_ilag - (cmd - old_fl))
                     b[S_DFL * CHUNK + j] = dfl
                     # --- running sums for the metrics
                     b[(R_ACC + A_ABS) * CHUNK + j] += abs(wva)

@@ -107,7 +107,10 @@ def simulate_one(prepared, gains_row, pid=PIDStructure()):
             new, rate_active, amp_active = act.actuator_update(
                 angle[name], command, foil.rate_max, foil.angle_min, foil.angle_max, dt,
                 lag[name])
-            integ[name] += dt * ki * wva + k_t * foil.sign * (new - command)
+            # back-calculation: the command that would have produced the step without
+            # the limits, minus the command (zero unless a limit cut the step)
+            achieved = (new - angle[name]) * (1.0 / lag[name]) - (command - angle[name])
+            integ[name] += dt * ki * wva + k_t * foil.sign * achieved
             wet = foil.present and h > 0.0
             mid[name] = foil.lift_gain * (aoa + 0.5 * (new - angle[name])) if wet else 0.0
             for q, v in (("angle", angle[name]), ("new_angle", new), ("h", h), ("aoa", aoa),
