@@ -10,8 +10,10 @@
                          [--max-effort X] [--format json|csv|toml] [-o FILE]
                          [--sample-rate-hz F]
 
-With no arguments: the ``paper`` problem (40 kn, SSN5, head seas) with a budget of
-about a minute on two cores, written to runs/paper-<time>/. --gens counts generations
+With no arguments: the ``paper`` problem (40 kn, SSN5, head seas, 2 wave realisations of
+600 s at the simulator's dt 0.025 s), 400 generations of 64: about a minute on two
+cores (measured: 47 s wall, 32 s CPU, on 2 cores shared with other work), written to
+runs/paper-<time>/; the last line says which files it wrote where. --gens counts generations
 from the start of the run (so --resume DIR --gens N extends a finished run to N).
 Errors end with one line on stderr and exit status 2; a run is never overwritten.
 """
@@ -25,7 +27,7 @@ import sys
 from pathlib import Path
 
 DEFAULT_POP = 64
-DEFAULT_GENS = 700  # about a minute on 2 cores with the default problem settings
+DEFAULT_GENS = 400  # about a minute on 2 cores at dt 0.025 s (measured, see above)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -85,15 +87,16 @@ def run_parser():
     s.add_argument("--wave-seed", type=int, default=0, help="first wave realisation's seed")
     s.add_argument("--duration", type=float, default=600.0, help="scored record [s]")
     s.add_argument("--transient", type=float, default=100.0, help="discarded start [s]")
-    s.add_argument("--dt", type=float, default=0.05, help="time step [s]")
+    s.add_argument("--dt", type=float, default=None,
+                   help="time step [s] (default: the simulator's DEFAULT_DT, 0.025 s)")
     s.add_argument("--aggregation", default="mean", help="mean or worst over conditions")
     s.add_argument("--sickness", default="msi", help="msi or msdv")
     s.add_argument("--cavitation", default="fraction", help="fraction or smooth")
     s.add_argument("--cavitation-combine", default="max", help="max or mean over the foils")
     s.add_argument("--max-amp-limit", type=float, default=0.2,
-                   help="allowed fraction of time at an amplitude limit")
+                   help="allowed fraction of steps an amplitude limit cuts")
     s.add_argument("--max-rate-limit", type=float, default=0.2,
-                   help="allowed fraction of time at a rate limit")
+                   help="allowed fraction of steps a rate limit cuts")
     s.add_argument("--bound", type=_bound, action="append", default=[], metavar="NAME=LO,HI",
                    help="gain bounds in natural units (repeatable)")
     s.add_argument("--vessel", help="vessel TOML/JSON file (default: the calibrated ferry)")

@@ -27,9 +27,12 @@ Objectives (all minimised)
 Constraints (feasible when <= 0)
 --------------------------------
 1. ``diverged_frac - 0`` : fraction of conditions whose run diverged (any is infeasible).
-2. ``amp_limit_frac - max_amp_limit_frac`` : worst actuator's fraction of time at its
-   amplitude limit, at most the user bound.
-3. ``rate_limit_frac - max_rate_limit_frac`` : the same for the rate limit.
+2. ``amp_limit_frac - max_amp_limit_frac`` : the worst actuator's fraction of time
+   steps in which its amplitude limit cut the step (``<foil>_frac_amp_limit``: the
+   commanded step would have carried it past a stop; a flap resting on its stop with
+   a command at or above it does not count), at most the user bound.
+3. ``rate_limit_frac - max_rate_limit_frac`` : the same for the rate limit (steps in
+   which the rate limit cut the servo's step).
 
 Aggregation over conditions
 ---------------------------
@@ -72,8 +75,8 @@ class ObjectiveSettings:
     cavitation: ``"fraction"`` (time fraction cavitating) or ``"smooth"`` (logistic);
     cavitation_combine: ``"max"`` or ``"mean"`` over the two foils;
     aggregation: ``"mean"`` or ``"worst"`` over condition groups;
-    max_amp_limit_frac, max_rate_limit_frac [-]: allowed fraction of time an actuator
-    spends at its amplitude / rate limit, in [0, 1].
+    max_amp_limit_frac, max_rate_limit_frac [-]: allowed fraction of time steps in which
+    an actuator's amplitude / rate limit cuts its step, in [0, 1].
     """
 
     sickness: str = "msi"

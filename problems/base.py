@@ -156,7 +156,7 @@ class RideControlProblem(Problem):
     groups: sequence of (speed_kn, ssn) pairs; every group is simulated on ``n_seeds``
     wave realisations (seeds wave_seed, wave_seed + 1, ...), duration_s [s] with the
     first transient_s [s] discarded, heading_deg [deg] (180 = head seas), time step
-    dt_s [s], spectrum and sea_method as ``optiride.conditions.SeaCondition``'s
+    dt_s [s] (None: the simulator's converged ``optiride.simulate.DEFAULT_DT``), spectrum and sea_method as ``optiride.conditions.SeaCondition``'s
     ``spectrum`` and ``method``. The PID structure (derivative filter Tf, anti-windup
     Tt) is the simulator's default ``optiride.controllers.PIDStructure()`` and is
     recorded in ``config["pid"]``. objectives: ``ObjectiveSettings`` or its dict; bounds: {name: (lo, hi)}
@@ -170,11 +170,14 @@ class RideControlProblem(Problem):
     problem_name = "base"
 
     def __init__(self, groups, *, n_seeds=1, wave_seed=0, duration_s=600.0,
-                 transient_s=100.0, heading_deg=180.0, dt_s=0.05, spectrum="bretschneider",
+                 transient_s=100.0, heading_deg=180.0, dt_s=None, spectrum="bretschneider",
                  sea_method="spectrum", objectives=None, bounds=None, hv_reference=None,
                  vessel_file=None, n_jobs=1):
+        from optiride.simulate import DEFAULT_DT
+
         settings = objectives if isinstance(objectives, obj.ObjectiveSettings) \
             else obj.ObjectiveSettings(**dict(objectives or {}))
+        dt_s = DEFAULT_DT if dt_s is None else dt_s
         for name, v, low in (("n_seeds", n_seeds, 1), ("wave_seed", wave_seed, 0)):
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {v!r}")

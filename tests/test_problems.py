@@ -100,6 +100,21 @@ def test_zero_gains_are_the_fixed_actuator_ship(paper):
     res = paper.simulate(np.zeros((1, 7)))
     assert F[0, 0] == res.metrics["msi_pct"][0, 0]
     assert F[0, 2] == 0.0                     # actuators held: no effort
+    # A flap held on its lower stop (0 rad) with a command at the stop is not limited:
+    # the limit fractions count steps a limit cut (optiride.simulate), so the
+    # fixed-actuator ship is feasible, as it must be (it is the paper's baseline).
+    G = paper.evaluate(X, return_values_of=["G"])
+    assert res.metrics["fl_frac_amp_limit"][0, 0] == 0.0
+    assert res.metrics["tf_frac_rate_limit"][0, 0] == 0.0
+    assert np.all(G[0] <= 0.0)
+
+
+def test_default_time_step_is_the_simulators():
+    from optiride.simulate import DEFAULT_DT
+
+    p = PaperProblem(**FAST)
+    assert p.dt_s == DEFAULT_DT and p.config["dt_s"] == DEFAULT_DT
+    assert p.simulator.dt == DEFAULT_DT
 
 
 def test_grid_has_nine_groups_and_realisations():
