@@ -62,25 +62,33 @@ _MOREBITS = 6.123233995736765886130e-17
 
 
 def atan(x):
-    """arctan(x) [rad]: Cephes' rational approximation with its range reduction
-    (|x| <= 0.66, 0.66-2.414, > 2.414), accurate to about 1 ulp.
+    """arctan(x) [rad] to about 1 ulp: Cephes' rational approximation P4/Q5 with its range
+    reduction (|x| <= 0.66; 0.66-2.414 via (x-1)/(x+1); beyond via -1/x), evaluated with
+    ONE division.
 
-    Written with selects and two divisions rather than branches so that the compiled
-    kernel, which jits this very function, vectorises it cheaply; the reference uses it
-    too, so both take the same rounding."""
+    With the reduced argument t = N/D and z = t^2, t + t z P(z)/Q(z) equals
+    N (Q~ + N^2 P~) / (D Q~), where P~ = D^8 P(N^2/D^2) and Q~ = D^10 Q(N^2/D^2) are
+    homogeneous polynomials in (N^2, D^2). Written with selects rather than branches so
+    that the compiled kernel, which jits this very function, vectorises it; the
+    reference uses it too, so both take the same rounding. For |x| > 1e20, D is clamped
+    at 1e20 (the term 1/|x| is then below half an ulp of pi/2)."""
     ax = abs(x)
     big = ax > _T3P8
     mid = (ax > 0.66) and not big
     y = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
     more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
-    # reduced argument t = -1/ax, (ax - 1)/(ax + 1) or ax, with one division
-    t_num = -1.0 if big else (ax - 1.0 if mid else ax)
-    t_den = ax if big else (ax + 1.0 if mid else 1.0)
-    t = t_num / t_den
-    z = t * t
-    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
-    q = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z + _ATAN_Q[4]
-    r = y + (t * (z * p / q) + t + more)
+    n = -1.0 if big else (ax - 1.0 if mid else ax)
+    d = min(ax, 1e20) if big else (ax + 1.0 if mid else 1.0)
+    a = n * n
+    b = d * d
+    b2 = b * b
+    b3 = b2 * b
+    b4 = b2 * b2
+    p = (((_ATAN_P[0] * a + _ATAN_P[1] * b) * a + _ATAN_P[2] * b2) * a + _ATAN_P[3] * b3) * a \
+        + _ATAN_P[4] * b4
+    q = ((((a + _ATAN_Q[0] * b) * a + _ATAN_Q[1] * b2) * a + _ATAN_Q[2] * b3) * a
+         + _ATAN_Q[3] * b4) * a + _ATAN_Q[4] * b4 * b
+    r = y + (n * (q + a * p) / (d * q) + more)
     return r if x >= 0.0 else -r
 
 

@@ -18,6 +18,7 @@ agree to rounding even where saturation makes the closed loop sensitive.
 from __future__ import annotations
 
 import math
+import os
 
 import numba
 import numpy as np
@@ -28,6 +29,25 @@ from .controllers import pid_coefficients as pid_coefficients_py
 from .reference import DIVERGENCE_WVA
 
 CHUNK = 64
+
+
+def _prefer_512_bit_vectors():
+    """On CPUs with AVX-512, LLVM's tuning prefers 256-bit vectors; the candidate loop
+    runs about 25 % faster with 512-bit ones (bench/bench_simulator.py). So, unless the
+    user set NUMBA_CPU_FEATURES or OPTIRIDE_NUMBA_512=0, numba's target features gain
+    '-prefer-256-bit' before anything is compiled. Vector width does not change any
+    lane's arithmetic, so results are bit-identical either way; the setting is numba's,
+    process-wide, and only takes effect if numba has not compiled anything yet."""
+    if os.environ.get("OPTIRIDE_NUMBA_512", "1") == "0" or os.environ.get("NUMBA_CPU_FEATURES"):
+        return
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features().flatten()
+    if "+avx512f" in features and not numba.config.CPU_FEATURES:
+        numba.config.CPU_FEATURES = features + ",-prefer-256-bit"
+
+
+_prefer_512_bit_vectors()
 
 # Accumulator columns.
 A_ABS, A_SQ, A_VEL2, A_AW2 = 0, 1, 2, 3
