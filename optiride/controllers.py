@@ -52,6 +52,10 @@ class PIDStructure:
 def validate_gains(gains):
     """Return ``gains`` as a C-contiguous float64 array (n_candidates, 7), or raise
     ``ValueError`` naming the problem (shape, NaN/inf with the column name)."""
+    kind = np.asarray(gains).dtype.kind
+    if kind not in "biuf":
+        raise ValueError(f"gains must be a real numeric array of shape (n_candidates, 7); "
+                         f"got dtype {np.asarray(gains).dtype}")
     try:
         g = np.array(gains, dtype=float, copy=True)
     except (TypeError, ValueError):

@@ -11,7 +11,8 @@ back-end (tests/test_parallel.py).
   worker's kernel on one thread (joblib caps a worker's threads; not both at once).
 * ``dask``: chunks of each generation on a ``dask.distributed`` cluster, the prepared
   conditions (wave forces, plant) scattered to the workers once per simulator, not per
-  chunk. ``DaskBackend(scheduler="tcp://host:8786")`` joins an existing cluster;
+  chunk (dask's memory manager may keep a single replica; a generation that finds it
+  lost re-scatters once). ``DaskBackend(scheduler="tcp://host:8786")`` joins an existing cluster;
   without an address a ``LocalCluster`` is started on the loopback interface. Lost
   workers: dask re-runs the chunks they held; each chunk's result is gathered once, so
   a generation is neither lost nor counted twice. If the cluster cannot finish a
@@ -33,6 +34,15 @@ BACKENDS = ("threads", "processes", "dask")
 
 class ClusterError(RuntimeError):
     """The distributed engine could not complete an evaluation."""
+
+
+def _check_count(name, value, allow_all=False):
+    """A positive whole number (or -1 for 'all' where allowed), else ValueError."""
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and \
+        (value >= 1 or (allow_all and value == -1))
+    if not ok:
+        raise ValueError(f"{name} must be a whole number >= 1{' or -1 (all cores)' if allow_all else ''}, "
+                         f"got {value!r}")
 
 
 def split_population(n, n_parts):
@@ -86,9 +96,8 @@ class ProcessBackend:
     def __init__(self, n_jobs=2):
         from joblib import Parallel, cpu_count
 
-        self.n_jobs = cpu_count() if n_jobs in (-1, None) else int(n_jobs)
-        if self.n_jobs < 1:
-            raise ValueError(f"n_jobs must be >= 1 or -1, got {n_jobs!r}")
+        _check_count("n_jobs", n_jobs, allow_all=True)
+        self.n_jobs = cpu_count() if n_jobs == -1 else int(n_jobs)
         self._parallel = Parallel(n_jobs=self.n_jobs, backend="loky")
         self._parallel.__enter__()           # keep the worker pool across generations
 
@@ -117,6 +126,10 @@ class DaskBackend:
         except ImportError:
             raise ValueError("the dask back-end needs dask[distributed]: "
                              "pip install 'optiride[dask]'") from None
+        if not scheduler:
+            _check_count("n_workers", n_workers)
+        _check_count("chunks_per_worker", chunks_per_worker)
+        self.timeout_s = float(timeout_s)
         self._cluster = None
         try:
             if scheduler:
@@ -145,15 +158,18 @@ class DaskBackend:
         return max(1, len(self.client.scheduler_info()["workers"]))
 
     def evaluate(self, prepared, gains, pid):
-        parts = split_population(gains.shape[0], self.n_workers() * self.chunks_per_worker)
         for attempt in (1, 2):
-            data = self._data(prepared)
-            futures = [self.client.submit(_evaluate_one_thread, data, gains[sl], pid,
-                                          pure=False, retries=2) for sl in parts]
+            futures = []
             try:
+                self.client.wait_for_workers(1, timeout=self.timeout_s)
+                parts = split_population(gains.shape[0],
+                                         self.n_workers() * self.chunks_per_worker)
+                data = self._data(prepared)
+                futures = [self.client.submit(_evaluate_one_thread, data, gains[sl], pid,
+                                              pure=False, retries=2) for sl in parts]
                 out = self.client.gather(futures)
                 return _assemble(gains.shape[0], len(prepared), zip(parts, out))
-            except Exception as exc:  # a lost scattered replica, a failed worker
+            except Exception as exc:  # no workers, a lost scattered replica, a failed worker
                 self._scattered.pop(id(prepared), None)
                 for f in futures:
                     f.cancel()
@@ -175,5 +191,5 @@ def make_backend(name="threads", n_jobs=1, scheduler=None):
     if name == "processes":
         return ProcessBackend(n_jobs)
     if name == "dask":
-        return DaskBackend(scheduler, n_workers=(2 if n_jobs in (-1, 1, None) else int(n_jobs)))
+        return DaskBackend(scheduler, n_workers=(2 if n_jobs in (-1, 1, None) else n_jobs))
     raise ValueError(f"unknown backend {name!r}; choose from {', '.join(BACKENDS)}")
