@@ -98,7 +98,8 @@ class ProcessBackend:
 
         _check_count("n_jobs", n_jobs, allow_all=True)
         self.n_jobs = cpu_count() if n_jobs == -1 else int(n_jobs)
-        self._parallel = Parallel(n_jobs=self.n_jobs, backend="loky")
+        # Arrays above 64 kB (the wave forces) go to workers as memory maps, not pickles.
+        self._parallel = Parallel(n_jobs=self.n_jobs, backend="loky", max_nbytes="64K")
         self._parallel.__enter__()           # keep the worker pool across generations
 
     def evaluate(self, prepared, gains, pid):
