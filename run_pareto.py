@@ -16,6 +16,10 @@ cores (measured: 47 s wall, 32 s CPU, on 2 cores shared with other work), writte
 runs/paper-<time>/; the last line says which files it wrote where. --gens counts generations
 from the start of the run (so --resume DIR --gens N extends a finished run to N).
 Errors end with one line on stderr and exit status 2; a run is never overwritten.
+Everything is checked before a candidate is simulated: the values (finite, in range),
+the problem and vessel, and the output folder (writable, by a probe file, with free
+disk space for an estimate of what the run writes). A write that fails later (a full
+disk) stops the run with one line naming the generation its checkpoint still holds.
 """
 
 from __future__ import annotations
@@ -50,20 +54,77 @@ def _duration(text):
 
 
 def _bound(text):
-    """NAME=LO,HI -> (name, (lo, hi))."""
+    """NAME=LO,HI -> (name, (lo, hi)), both finite (the library checks the rest)."""
     try:
         name, rng = text.split("=")
         lo, hi = (float(v) for v in rng.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"bound {text!r}: use NAME=LO,HI") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise argparse.ArgumentTypeError(f"bound {text!r}: LO and HI must be finite numbers")
     return name.strip(), (lo, hi)
 
 
 def _weights(text):
+    """W1,W2,W3 -> three finite positive floats."""
     try:
-        return [float(v) for v in text.split(",")]
+        w = [float(v) for v in text.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(f"weights {text!r}: use W1,W2,W3") from None
+    if len(w) != 3 or not all(math.isfinite(v) and v > 0 for v in w):
+        raise argparse.ArgumentTypeError(f"weights {text!r}: give 3 positive finite numbers")
+    return w
+
+
+# Argument types that refuse impossible values at once, before anything is imported or
+# simulated (the library checks them again: these only make the error immediate).
+def _integer(low):
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if v < low:
+            raise argparse.ArgumentTypeError(f"{v} is below the minimum {low}")
+        return v
+    return parse
+
+
+def _n_jobs(text):
+    v = _integer(-(10 ** 6))(text)
+    if v == 0:
+        raise argparse.ArgumentTypeError("0 workers: give a positive number, or -1 for all cores")
+    return v
+
+
+def _number(low=None, positive=False, high=None):
+    def parse(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+        if positive and v <= 0:
+            raise argparse.ArgumentTypeError(f"{v:g} must be positive")
+        if low is not None and v < low:
+            raise argparse.ArgumentTypeError(f"{v:g} is below the minimum {low:g}")
+        if high is not None and v > high:
+            raise argparse.ArgumentTypeError(f"{v:g} is above the maximum {high:g}")
+        return v
+    return parse
+
+
+BACKENDS = ("threads", "processes", "dask")  # optiride.parallel.BACKENDS (not imported here)
+
+
+def _choice(kind, allowed):
+    def parse(text):
+        if text not in allowed:
+            raise argparse.ArgumentTypeError(f"unknown {kind} {text!r}: choose one of "
+                                             f"{', '.join(allowed)}")
+        return text
+    return parse
 
 
 def run_parser():
@@ -71,31 +132,32 @@ def run_parser():
     p.add_argument("--resume", metavar="DIR", help="continue or extend the run in DIR")
     p.add_argument("--problem", default="paper", help="paper (default) or grid")
     p.add_argument("--algorithm", default="nsga2", help="nsga2 (default), nsga3, smsemoa")
-    p.add_argument("--pop", type=int, default=DEFAULT_POP, help="population size")
+    p.add_argument("--pop", type=_integer(4), default=DEFAULT_POP, help="population size (>= 4)")
     budget = p.add_mutually_exclusive_group()
-    budget.add_argument("--gens", type=int, help="total number of generations")
+    budget.add_argument("--gens", type=_integer(1), help="total number of generations")
     budget.add_argument("--time", type=_duration, help="wall-clock budget HH:MM:SS")
-    p.add_argument("--seed", type=int, default=1, help="optimiser seed")
+    p.add_argument("--seed", type=_integer(0), default=1, help="optimiser seed")
     p.add_argument("--out", help="new run folder (default runs/<problem>-<time>)")
-    p.add_argument("--checkpoint-every", type=int, default=5, metavar="K")
-    p.add_argument("--n-jobs", type=int, default=-1, help="simulator threads (-1: all cores)")
-    p.add_argument("--backend", default="threads",
+    p.add_argument("--checkpoint-every", type=_integer(1), default=5, metavar="K")
+    p.add_argument("--n-jobs", type=_n_jobs, default=-1, help="simulator threads (-1: all cores)")
+    p.add_argument("--backend", type=_choice("backend", BACKENDS), default="threads",
                    help="threads (default), processes or dask (optiride.parallel)")
     p.add_argument("--scheduler", help="dask scheduler address (default: a local cluster)")
     s = p.add_argument_group("problem settings")
-    s.add_argument("--seeds", type=int, default=2, help="wave realisations per condition")
-    s.add_argument("--wave-seed", type=int, default=0, help="first wave realisation's seed")
-    s.add_argument("--duration", type=float, default=600.0, help="scored record [s]")
-    s.add_argument("--transient", type=float, default=100.0, help="discarded start [s]")
-    s.add_argument("--dt", type=float, default=None,
+    s.add_argument("--seeds", type=_integer(1), default=2, help="wave realisations per condition")
+    s.add_argument("--wave-seed", type=_integer(0), default=0, help="first wave realisation's seed")
+    s.add_argument("--duration", type=_number(positive=True), default=600.0,
+                   help="scored record per realisation [s]")
+    s.add_argument("--transient", type=_number(low=0.0), default=100.0, help="discarded start [s]")
+    s.add_argument("--dt", type=_number(positive=True), default=None,
                    help="time step [s] (default: the simulator's DEFAULT_DT, 0.025 s)")
     s.add_argument("--aggregation", default="mean", help="mean or worst over conditions")
     s.add_argument("--sickness", default="msi", help="msi or msdv")
     s.add_argument("--cavitation", default="fraction", help="fraction or smooth")
     s.add_argument("--cavitation-combine", default="max", help="max or mean over the foils")
-    s.add_argument("--max-amp-limit", type=float, default=0.2,
+    s.add_argument("--max-amp-limit", type=_number(low=0.0, high=1.0), default=0.2,
                    help="allowed fraction of steps an amplitude limit cuts")
-    s.add_argument("--max-rate-limit", type=float, default=0.2,
+    s.add_argument("--max-rate-limit", type=_number(low=0.0, high=1.0), default=0.2,
                    help="allowed fraction of steps a rate limit cuts")
     s.add_argument("--bound", type=_bound, action="append", default=[], metavar="NAME=LO,HI",
                    help="gain bounds in natural units (repeatable)")
@@ -116,9 +178,10 @@ def export_parser():
     p.add_argument("dir")
     p.add_argument("--pick", required=True, help="knee, min-msi or asf")
     p.add_argument("--weights", type=_weights, help="asf weights W1,W2,W3")
-    p.add_argument("--max-effort", type=float, help="keep solutions with effort <= X")
+    p.add_argument("--max-effort", type=_number(), help="keep solutions with effort <= X")
     p.add_argument("--format", default="json", help="json, csv or toml")
-    p.add_argument("--sample-rate-hz", type=float, help="discrete controller rate [Hz]")
+    p.add_argument("--sample-rate-hz", type=_number(positive=True),
+                   help="discrete controller rate [Hz]")
     p.add_argument("--discretisation", default="tustin", help="control.sample_system method")
     p.add_argument("-o", "--output", help="file to write (default: stdout)")
     return p
@@ -138,6 +201,8 @@ RESUME_OPTIONS = ("--resume", "--gens", "--time", "--n-jobs", "--backend", "--sc
 
 
 def main_run(argv):
+    """Validate everything (arguments, problem, output folder and its disk) before a
+    back-end is started or a candidate simulated; then run or resume."""
     a = run_parser().parse_args(argv)
     if a.resume:
         other = sorted({t.split("=")[0] for t in argv if t.startswith("--")} - set(RESUME_OPTIONS))
@@ -145,17 +210,27 @@ def main_run(argv):
             raise ValueError(f"--resume continues the run as configured; it takes only "
                              f"{', '.join(RESUME_OPTIONS[1:])}, not {', '.join(other)}")
     from optiride import study
-    from problems import make_problem
 
     stream = False if a.quiet else None
     command = " ".join(["run_pareto.py"] + list(argv))
-    backend = None
-    if a.backend != "threads" or a.scheduler:
-        from optiride.parallel import make_backend
+    if a.resume:
+        study.results.read_run_json(a.resume)           # a run folder, or a clean error now
 
-        backend = make_backend(a.backend, a.n_jobs, a.scheduler)
+        def go(backend):
+            return study.resume(a.resume, n_gen=a.gens, time_s=a.time, n_jobs=a.n_jobs,
+                                stream=stream, command=command, backend=backend)
+    else:
+        out, problem, n_gen = _new_run(a, study)
+
+        def go(backend):
+            problem.backend = backend
+            return study.start(out, problem, algorithm=a.algorithm, pop_size=a.pop,
+                               n_gen=n_gen, time_s=a.time, seed=a.seed,
+                               checkpoint_every=a.checkpoint_every, stream=stream,
+                               command=command)
+    backend = _backend(a)
     try:
-        r = _run_or_resume(a, study, make_problem, stream, command, backend)
+        r = go(backend)
     finally:
         if backend is not None:
             backend.close()
@@ -168,25 +243,35 @@ def main_run(argv):
     return 0 if r.status == "finished" else 1
 
 
-def _run_or_resume(a, study, make_problem, stream, command, backend):
-    if a.resume:
-        return study.resume(a.resume, n_gen=a.gens, time_s=a.time, n_jobs=a.n_jobs,
-                            stream=stream, command=command, backend=backend)
-    else:
-        out = Path(a.out) if a.out else _default_out(a.problem)
-        study.run.check_out_dir(out)
-        objectives = {"sickness": a.sickness, "cavitation": a.cavitation,
-                      "cavitation_combine": a.cavitation_combine, "aggregation": a.aggregation,
-                      "max_amp_limit_frac": a.max_amp_limit, "max_rate_limit_frac": a.max_rate_limit}
-        problem = make_problem(a.problem, n_seeds=a.seeds, wave_seed=a.wave_seed,
-                               duration_s=a.duration, transient_s=a.transient, dt_s=a.dt,
-                               objectives=objectives, bounds=dict(a.bound),
-                               vessel_file=a.vessel, n_jobs=a.n_jobs)
-        problem.backend = backend
-        n_gen = a.gens if (a.gens is not None or a.time is not None) else DEFAULT_GENS
-        return study.start(out, problem, algorithm=a.algorithm, pop_size=a.pop, n_gen=n_gen,
-                           time_s=a.time, seed=a.seed, checkpoint_every=a.checkpoint_every,
-                           stream=stream, command=command)
+def _new_run(a, study):
+    """(out folder, problem, n_gen) of a new run, all checked; nothing simulated yet."""
+    from problems import make_problem
+
+    study.make_algorithm(a.algorithm, a.pop)            # unknown algorithm: error now
+    n_gen = a.gens if (a.gens is not None or a.time is not None) else DEFAULT_GENS
+    out = Path(a.out) if a.out else _default_out(a.problem)
+    study.run.check_out_dir(out, study.results.estimate_run_bytes(a.pop, n_gen, a.time))
+    objectives = {"sickness": a.sickness, "cavitation": a.cavitation,
+                  "cavitation_combine": a.cavitation_combine, "aggregation": a.aggregation,
+                  "max_amp_limit_frac": a.max_amp_limit, "max_rate_limit_frac": a.max_rate_limit}
+    problem = make_problem(a.problem, n_seeds=a.seeds, wave_seed=a.wave_seed,
+                           duration_s=a.duration, transient_s=a.transient, dt_s=a.dt,
+                           objectives=objectives, bounds=dict(a.bound),
+                           vessel_file=a.vessel, n_jobs=a.n_jobs)
+    return out, problem, n_gen
+
+
+def _backend(a):
+    """The parallel back-end (None: the simulator's own threads); a back-end that cannot
+    start is a clean error (no run has been touched yet)."""
+    if a.backend == "threads" and not a.scheduler:
+        return None
+    from optiride.parallel import ClusterError, make_backend
+
+    try:
+        return make_backend(a.backend, a.n_jobs, a.scheduler)
+    except ClusterError as exc:
+        raise ValueError(str(exc)) from None
 
 
 def main_inspect(argv):

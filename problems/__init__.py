@@ -33,6 +33,8 @@ def problem_from_config(config, n_jobs=1):
         return PROBLEMS[config["problem"]].from_config(config, n_jobs=n_jobs)
     except KeyError as exc:
         raise ValueError(f"problem configuration lacks {exc}") from None
+    except (TypeError, AttributeError) as exc:   # a damaged value in a hand-edited run.json
+        raise ValueError(f"problem configuration is damaged ({exc})") from None
 
 
 __all__ = ["DEFAULT_BOUNDS", "GAIN_NAMES", "GainSpace", "GridProblem", "PROBLEMS",

@@ -74,7 +74,7 @@ def check_bounds(bounds, flap_stroke=(0.0, rad(15.0))):
     for name, (lo, hi) in merged.items():
         if lo > hi:
             raise ValueError(f"bound {name}: lower {lo:g} > upper {hi:g}")
-        if lo < 0.0:
+        if lo < 0.0 and name != "fl_mean_rad":   # the flap mean: checked on its stroke
             raise ValueError(f"bound {name}: gains are non-negative (the feedback sign is "
                              f"fixed by the physics), got lower {lo:g}")
         if name != "fl_mean_rad" and lo == 0.0 and hi > 0.0:
@@ -147,7 +147,14 @@ def load_problem_vessel(vessel_file):
     """The default calibrated ferry, or the vessel in ``vessel_file`` (TOML/JSON)."""
     from optiride.vessel import default_vessel, load_vessel
 
-    return default_vessel() if vessel_file is None else load_vessel(Path(vessel_file))
+    if vessel_file is None:
+        return default_vessel()
+    try:
+        return load_vessel(Path(vessel_file))
+    except ValueError as exc:   # say which file, whatever part of it was wrong
+        text = str(exc)
+        raise ValueError(text if str(vessel_file) in text
+                         else f"vessel file {vessel_file}: {text}") from None
 
 
 class RideControlProblem(Problem):
@@ -194,6 +201,8 @@ class RideControlProblem(Problem):
         merged = check_bounds(bounds, stroke)
         self.space = GainSpace.from_dict(merged)
         self.settings = settings
+        if isinstance(n_jobs, bool) or not isinstance(n_jobs, int) or n_jobs == 0:
+            raise ValueError(f"n_jobs must be a non-zero integer (-1 for all cores), got {n_jobs!r}")
         self.n_jobs = int(n_jobs)
         self.backend = None  # an optiride.parallel back-end (run-time, not in config)
         self.groups = [(float(s), int(n)) for s, n in groups]

@@ -34,6 +34,8 @@ from pathlib import Path
 
 CHECKPOINT_FORMAT = 1
 CHECKPOINT_FILE = "checkpoint.pkl"
+STATE_KEYS = ("format", "config", "algorithm", "history", "n_gen", "elapsed_s",
+              "budget", "approximations")
 
 
 def _fsync_dir(folder):
@@ -48,9 +50,14 @@ def _fsync_dir(folder):
 
 
 def atomic_write_bytes(path, data):
-    """Write ``data`` (bytes) to ``path`` atomically (temp file, fsync, os.replace)."""
+    """Write ``data`` (bytes) to ``path`` atomically (temp file, fsync, os.replace).
+    On failure (disk full, no permission) the old file is untouched, the temporary file
+    removed, and the ``OSError`` names ``path``."""
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
     try:
         os.chmod(tmp, 0o644)  # mkstemp makes 0600; results are for everyone to read
         with os.fdopen(fd, "wb") as fh:
@@ -58,11 +65,13 @@ def atomic_write_bytes(path, data):
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError):
+            raise OSError(exc.errno, exc.strerror or str(exc), str(path)) from None
         raise
     _fsync_dir(path.parent)
 
@@ -141,4 +150,7 @@ def read_checkpoint(folder):
         raise ValueError(f"{path}: unreadable checkpoint ({type(exc).__name__}: {exc})") from None
     if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
         raise ValueError(f"{path}: not an optiride checkpoint of format {CHECKPOINT_FORMAT}")
+    missing = [k for k in STATE_KEYS if k not in state]
+    if missing:
+        raise ValueError(f"{path}: incomplete checkpoint (no {', '.join(missing)})")
     return state

@@ -167,6 +167,9 @@ def export(run_dir, pick_method="knee", weights=None, max_effort=None, sample_ra
     obj_cols = [c for c in cols if c.startswith("obj_")]
     keep = A[:, cols.index("feasible")] > 0
     if max_effort is not None:
+        if isinstance(max_effort, bool) or not isinstance(max_effort, (int, float)) \
+                or not math.isfinite(max_effort):
+            raise ValueError(f"max_effort must be a finite number, got {max_effort!r}")
         keep &= A[:, cols.index("obj_effort_frac")] <= max_effort
     if not keep.any():
         raise ValueError(f"{folder}: no feasible solution"

@@ -34,8 +34,27 @@ FRONT_FILE = "front.csv"
 HISTORY_FILE = "history.csv"
 LOG_FILE = "run.log"
 
+#: Keys of run.json that resume, inspect and export rely on.
+RUN_KEYS = ("status", "problem", "config", "algorithm", "budget",
+            "checkpoint_every", "n_gen", "sessions", "conditions", "vessel")
+
 HISTORY_COLUMNS = ("generation", "n_eval", "n_front", "n_feasible", "best_sickness",
                    "best_cavitation_frac", "best_effort_frac", "hypervolume", "elapsed_s")
+
+
+def estimate_run_bytes(pop_size, n_gen=None, time_s=None):
+    """A generous estimate [bytes] of the disk a run folder needs at its largest.
+
+    Measured on runs of the paper problem (pop 8-100, 2-1000 generations): the
+    checkpoint holds ~1.6 kB per individual plus ~80 B per generation of history;
+    front.csv ~0.7 kB per row; history.csv ~90 B and run.log ~130 B per generation.
+    Atomic replacement needs two copies of each file for a moment; plots/ (inspect)
+    takes under 1 MB. Per individual 6 kB, per generation 600 B, plus 2 MB. A time
+    budget without ``n_gen`` is counted as one generation per 10 ms.
+    """
+    if n_gen is None:
+        n_gen = 100 * (time_s or 0.0)
+    return int(2_000_000 + 6_000 * int(pop_size) + 600 * int(math.ceil(n_gen)))
 
 
 def now_iso():
@@ -136,8 +155,20 @@ def read_csv(path):
 
 def read_front(folder):
     """front.csv as (columns, float array (n_solutions, n_columns))."""
-    cols, rows = read_csv(Path(folder) / FRONT_FILE)
-    return cols, np.array([[float(v) for v in r] for r in rows]).reshape(len(rows), len(cols))
+    path = Path(folder) / FRONT_FILE
+    if not path.is_file():
+        raise ValueError(f"{folder}: no {FRONT_FILE} (not a run folder, or no generation "
+                         f"completed yet)")
+    cols, rows = read_csv(path)
+    try:
+        if any(len(r) != len(cols) for r in rows):
+            raise ValueError("a row of the wrong length")
+        A = np.array([[float(v) for v in r] for r in rows]).reshape(len(rows), len(cols))
+    except ValueError as exc:
+        raise ValueError(f"{path}: damaged table ({exc})") from None
+    if not np.all(np.isfinite(A)):
+        raise ValueError(f"{path}: damaged table (a non-finite number)")
+    return cols, A
 
 
 def tables_text(problem, algorithm, history):
@@ -198,6 +229,9 @@ def read_run_json(folder):
         record = json.loads(path.read_text())
     except (OSError, ValueError) as exc:
         raise ValueError(f"{path}: unreadable ({exc})") from None
-    if not isinstance(record, dict) or "config" not in record or "status" not in record:
+    if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
         raise ValueError(f"{path}: not an optiride run record")
+    missing = [k for k in RUN_KEYS if k not in record]
+    if missing:
+        raise ValueError(f"{path}: not a complete optiride run record (no {', '.join(missing)})")
     return record

@@ -25,16 +25,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import shutil
 import signal
 import sys
+import tempfile
 import threading
 import time
 import uuid
 from pathlib import Path
 
 from .checkpoint import read_checkpoint, snapshot, write_checkpoint
-from .results import (LOG_FILE, RUN_FILE, git_revision, history_row, now_iso, read_run_json,
-                      tables_text, versions, write_run_json, write_texts)
+from .results import (LOG_FILE, RUN_FILE, estimate_run_bytes, git_revision, history_row,
+                      now_iso, read_run_json, tables_text, versions, write_run_json,
+                      write_texts)
 
 ALGORITHMS = ("nsga2", "nsga3", "smsemoa")
 
@@ -113,13 +117,43 @@ class _Terminate:
         return False
 
 
-def check_out_dir(out_dir):
-    """The run folder `out_dir` as a Path; ValueError if it exists and is not empty."""
+def check_out_dir(out_dir, need_bytes=0):
+    """The run folder ``out_dir`` as a Path, checked before any work is done.
+
+    ``ValueError`` (one line) if it exists and is not an empty folder, if it cannot be
+    created or written (``check_writable``), or if its disk has fewer than
+    ``need_bytes`` free (see ``results.estimate_run_bytes``). Nothing is created.
+    """
     out = Path(out_dir)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise ValueError(f"{out}: exists and is not an empty folder; refusing to overwrite "
                          f"(use --resume {out} to continue a run there)")
+    check_writable(out, need_bytes)
     return out
+
+
+def check_writable(folder, need_bytes=0):
+    """``ValueError`` unless files can be written in ``folder`` (or, if it does not
+    exist yet, created under its nearest existing parent) and its disk has at least
+    ``need_bytes`` free. A real probe file is written and removed: permission bits
+    alone say nothing for root, read-only mounts or quotas."""
+    folder = Path(folder)
+    base = folder
+    while not base.exists() and base != base.parent:
+        base = base.parent
+    if not base.is_dir():
+        raise ValueError(f"{folder}: cannot create the folder: {base} is a file, not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".optiride-probe-", dir=base)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise ValueError(f"{folder}: cannot write in {base} ({exc.strerror or exc})") from None
+    free = shutil.disk_usage(base).free
+    if free < need_bytes:
+        raise ValueError(f"{folder}: only {free / 1e6:.1f} MB free on its disk; the run needs "
+                         f"about {need_bytes / 1e6:.1f} MB (free some space or choose --out "
+                         f"elsewhere)")
 
 
 def start(out_dir, problem, algorithm="nsga2", pop_size=40, n_gen=None, time_s=None,
@@ -141,7 +175,7 @@ def start(out_dir, problem, algorithm="nsga2", pop_size=40, n_gen=None, time_s=N
             or checkpoint_every < 1:
         raise ValueError(f"checkpoint_every must be an integer >= 1, got {checkpoint_every!r}")
     algo = make_algorithm(algorithm, pop_size)
-    out = check_out_dir(out_dir)
+    out = check_out_dir(out_dir, estimate_run_bytes(pop_size, n_gen, time_s))
     out.mkdir(parents=True, exist_ok=True)
     algo.setup(problem, seed=seed, termination=NoTermination())
     record = {
@@ -198,6 +232,9 @@ def resume(run_dir, n_gen=None, time_s=None, n_jobs=1, stream=None, command=None
         raise ValueError(f"{folder}: already at {done} generations; give a larger --gens "
                          f"than {done} to extend it")
     algo = state["algorithm"]
+    pop_size = getattr(algo, "pop_size", None) or 100
+    check_writable(folder, estimate_run_bytes(
+        pop_size, None if n_gen is None else n_gen - done, time_s))
     algo.problem = problem
     record.update(status="running", budget={"n_gen": n_gen, "time_s": time_s},
                   n_gen=done, updated=now_iso())
@@ -280,6 +317,8 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log):
                 "hypervolume": history[-1]["hypervolume"] if history else 0.0,
                 "approximations": list(approx)}
 
+    saved = {"n_gen": done if done else None}   # generation of checkpoint.pkl on disk
+
     def save(status, last):
         record.update(status=status, n_gen=last["n_gen"], n_eval=last["n_eval"],
                       hypervolume=last["hypervolume"], updated=now_iso(),
@@ -288,14 +327,23 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log):
         if status == "finished":
             record["finished"] = now_iso()
         write_checkpoint(folder, last["snap"])
+        saved["n_gen"] = last["n_gen"]
         write_texts(folder, last["tables"])
         write_run_json(folder, record)
 
+    def write_failed(exc):
+        """A write failed (disk full, folder removed): say what the folder still holds.
+        Every file is replaced atomically, so none of them is half written."""
+        kept = (f"its checkpoint holds generation {saved['n_gen']}: free space and "
+                f"--resume {folder}" if saved["n_gen"] is not None else
+                "no generation was saved")
+        return OSError(f"{folder}: cannot write the run's files ({exc.strerror or exc}); {kept}")
+
     last = capture()
-    if done == 0:
-        save("running", last)
     status = "finished"
     try:
+        if done == 0:
+            save("running", last)
         with _Terminate():
             while n_gen is None or done < n_gen:
                 session = time.monotonic() - t0
@@ -318,15 +366,26 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log):
                     save("running", last)
     except KeyboardInterrupt:
         status = "interrupted"
-        log(f"interrupted: saving generation {last['n_gen']}; continue with --resume {folder}")
+        try:
+            log(f"interrupted: saving generation {last['n_gen']}; continue with --resume {folder}")
+        except OSError as exc:
+            raise write_failed(exc) from None
+    except OSError as exc:           # a write failed: nothing more can be written
+        raise write_failed(exc) from None
     except Exception as exc:
-        log(f"crashed ({type(exc).__name__}: {exc}); saved generation {last['n_gen']}")
         record["error"] = f"{type(exc).__name__}: {exc}"
-        save("crashed", last)
+        try:
+            log(f"crashed ({type(exc).__name__}: {exc}); saved generation {last['n_gen']}")
+            save("crashed", last)
+        except OSError as exc2:
+            raise write_failed(exc2) from exc
         raise
-    save(status, last)
-    if status == "finished":
-        log(f"finished at generation {last['n_gen']}: outputs in {folder}")
+    try:
+        save(status, last)
+        if status == "finished":
+            log(f"finished at generation {last['n_gen']}: outputs in {folder}")
+    except OSError as exc:
+        raise write_failed(exc) from None
     return RunSummary(Path(folder), status, last["n_gen"], last["n_eval"],
                       last["hypervolume"], time.monotonic() - t0)
 
