@@ -24,7 +24,7 @@ import numba
 import numpy as np
 
 from .constants import G, P_ATM_KPA, P_VAPOUR_KPA, RHO_SEA
-from .actuators import CAVITATION_SMOOTH_WIDTH, atan
+from .actuators import _ATAN_P, _ATAN_Q, CAVITATION_SMOOTH_WIDTH, atan
 from .controllers import pid_coefficients as pid_coefficients_py
 from .reference import DIVERGENCE_WVA
 
@@ -61,6 +61,8 @@ HIST_SIGNALS = ("wva_ms2", "weighted_wva_ms2", "heave_m", "pitch_rad", "tf_angle
                 "fl_submergence_m")
 
 _atan = numba.njit(inline="always", cache=True, error_model="numpy")(atan)
+_AP0, _AP1, _AP2, _AP3, _AP4 = _ATAN_P
+_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = _ATAN_Q
 pid_coefficients = numba.njit(inline="always", cache=True)(pid_coefficients_py)
 
 
@@ -79,7 +81,8 @@ S_ATF, S_AFL, S_ITF, S_IFL, S_DTF, S_DFL, S_EPREV, S_DEAD, S_Z = 4, 5, 6, 7, 8, 
 N_STATE = S_Z + 6
 R_ACC = N_STATE
 R_G = R_ACC + N_ACC
-N_BUF = R_G + 7
+R_ATAN = R_G + 7          # the T-foil's flow angle atan(v/U) of the current step
+N_BUF = R_ATAN + 1
 
 
 def _make_kernel(record, tf_flow_terms, fl_flow_terms):
@@ -160,6 +163,27 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                 fm1 = force_mid[k, 1]
                 etf = eta_tf[k]
                 efl = eta_fl[k]
+                if TF_FLOW:
+                    # The flow angle in a pass of its own: |v/U| <= 0.66 (in practice
+                    # always) takes the first branch of actuators.atan, which is
+                    # ax (q + a p) / q exactly; lanes beyond are redone with the full
+                    # function. Same bits as the reference's atan, at a fraction of the
+                    # cost of evaluating every branch in every lane.
+                    beyond = 0
+                    for j in range(CHUNK):
+                        xr = (b[1 * CHUNK + j] - tf_x * b[3 * CHUNK + j]) * inv_u
+                        ax = abs(xr)
+                        a = ax * ax
+                        p = (((_AP0 * a + _AP1) * a + _AP2) * a + _AP3) * a + _AP4
+                        q = ((((a + _AQ0) * a + _AQ1) * a + _AQ2) * a + _AQ3) * a + _AQ4
+                        r = ax * (q + a * p) / q
+                        b[R_ATAN * CHUNK + j] = r if xr >= 0.0 else -r
+                        beyond |= 1 if ax > 0.66 else 0
+                    if beyond:
+                        for j in range(CHUNK):
+                            xr = (b[1 * CHUNK + j] - tf_x * b[3 * CHUNK + j]) * inv_u
+                            if abs(xr) > 0.66:
+                                b[R_ATAN * CHUNK + j] = _atan(xr)
                 for j in range(CHUNK):
                     h3 = b[0 * CHUNK + j]
                     v3 = b[1 * CHUNK + j]
@@ -169,7 +193,7 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     old_fl = b[S_AFL * CHUNK + j]
                     # --- foils: submergence, eq. 17 incidence, eq. 15 lift (0 out of water)
                     htf = tf_h0 + etf - (h3 - tf_x * h5)
-                    aoa_tf = (old_tf - h5 - _atan((v3 - tf_x * v5) * inv_u)) if TF_FLOW else old_tf
+                    aoa_tf = (old_tf - h5 - b[R_ATAN * CHUNK + j]) if TF_FLOW else old_tf
                     l_tf = tf_g * aoa_tf if htf > 0.0 else 0.0
                     hfl = fl_h0 + efl - (h3 - fl_x * h5)
                     aoa_fl = (old_fl - h5 - _atan((v3 - fl_x * v5) * inv_u)) if FL_FLOW else old_fl
