@@ -191,10 +191,10 @@ class RideControlProblem(Problem):
         for name, v in (("duration_s", duration_s), ("dt_s", dt_s)):
             if not _finite(v) or v <= 0:
                 raise ValueError(f"{name} must be a positive number of seconds, got {v!r}")
-        if not _finite(transient_s) or not 0 <= transient_s < duration_s:
-            raise ValueError(f"transient_s must be in [0, duration_s), got {transient_s!r}")
-        if dt_s * 10 > duration_s - transient_s:
-            raise ValueError(f"dt_s={dt_s} is too coarse for {duration_s - transient_s} s of record")
+        if not _finite(transient_s) or transient_s < 0:
+            raise ValueError(f"transient_s must be a number of seconds >= 0, got {transient_s!r}")
+        if dt_s * 10 > duration_s:   # duration_s is the scored record, after the transient
+            raise ValueError(f"dt_s={dt_s} is too coarse for {duration_s} s of record")
         self.vessel = load_problem_vessel(vessel_file)
         stroke = (self.vessel.flaps.angle_min, self.vessel.flaps.angle_max) \
             if self.vessel.flaps is not None else (0.0, rad(15.0))

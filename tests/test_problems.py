@@ -148,7 +148,11 @@ def test_unknown_problem_and_bad_settings():
     with pytest.raises(ValueError):
         make_problem("nope")
     with pytest.raises(ValueError):
-        make_problem("paper", duration_s=10.0, transient_s=20.0)
+        make_problem("paper", duration_s=60.0, transient_s=-1.0)
+    with pytest.raises(ValueError, match="coarse"):
+        make_problem("paper", duration_s=1.0, transient_s=20.0, dt_s=0.2)
+    # the scored record follows the transient: a transient longer than it is fine
+    assert make_problem("paper", duration_s=10.0, transient_s=20.0).conditions[0].transient_s == 20.0
     with pytest.raises(ValueError):
         make_problem("paper", n_seeds=0, **FAST)
     assert GAIN_NAMES[-1] == "fl_mean_rad"
