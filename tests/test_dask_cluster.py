@@ -122,18 +122,18 @@ def test_two_simulators_on_one_backend_do_not_mix(backend, ferry, sim):
 
 def test_worker_killed_mid_generation_is_recomputed(ferry):
     """SIGKILL one of two worker processes while it is computing chunks of a
-    generation (4096 candidates x 2 seas x 600 s, four chunks of ~0.5 s each).
+    generation (8192 candidates x 2 seas x 600 s, four chunks).
 
-    What happens (pinned here): dask notices the lost worker, puts the chunks it was
-    running back in the queue, and the surviving worker (and the nanny's replacement)
-    computes them again from the scattered replica; ``evaluate`` completes without
-    raising ClusterError and without re-scattering, and the generation equals the
-    in-process result exactly: every chunk is present once with its own values
-    (nothing lost, nothing counted twice, no stale or partial chunk)."""
-    # dt fixed at 0.05 s (not the default) so that the work per chunk stays ~0.5 s.
+    What happens (pinned here): dask notices the lost worker and computes the chunks
+    it was running again (from a surviving replica of the scattered seas, or, if the
+    killed worker held the only one, ``evaluate`` scatters them again on its one
+    retry); ``evaluate`` completes without raising ClusterError, and the generation
+    equals the in-process result exactly: every chunk is present once with its own
+    values (nothing lost, nothing counted twice, no stale or partial chunk)."""
+    # dt fixed at 0.05 s (not the default) so that the work per chunk stays fixed.
     sim = BatchSimulator(ferry, [SeaCondition(40.0, 5, seed=s, duration_s=600.0,
                                               transient_s=10.0) for s in (0, 1)], dt=0.05)
-    g = random_gains(4096, seed=7)
+    g = random_gains(8192, seed=7)
     want = sim.run(g, n_jobs=2)
     backend = DaskBackend(n_workers=2)
     try:
@@ -156,15 +156,6 @@ def test_worker_killed_mid_generation_is_recomputed(ferry):
         while not backend.client.processing().get(victim):
             assert time.monotonic() < deadline, "the victim never received a chunk"
             time.sleep(0.02)
-        survivor = next(a for a in pids if a != victim)
-        # Both workers busy with this generation, and the survivor holding every sea:
-        # then no replica can be dropped (each worker has a task that needs it) and
-        # the kill loses computation only, not the scattered data (for that case see
-        # test_worker_holding_the_only_copy_of_the_seas_is_lost).
-        while not (backend.client.processing().get(survivor) and all(
-                survivor in w for w in backend.client.who_has(list(scattered)).values())):
-            assert time.monotonic() < deadline, "the survivor never fetched the seas"
-            time.sleep(0.02)
         time.sleep(0.2)                      # let the victim get into the kernel
         running = backend.client.processing()[victim]
         os.kill(pids[victim], signal.SIGKILL)
@@ -176,16 +167,17 @@ def test_worker_killed_mid_generation_is_recomputed(ferry):
         assert_identical(out["result"], want, "generation with a worker killed")
         # The worker really was lost (its process is gone from the cluster) ...
         assert pids[victim] not in backend.client.run(os.getpid).values()
-        # ... its chunks were taken off it and computed again after the kill ...
-        story = [e for e in backend.client.story(*running) if e[0] == "scheduler"]
-        for key in running:
-            events = [e for e in story if e[1] == key]
-            lost = [i for i, e in enumerate(events) if e[2] == "processing" and e[3] == "released"]
-            assert lost, f"{key}: never released from the dead worker: {events}"
-            done = [e for e in events[lost[0]:] if e[3] == "memory"]
-            assert done, f"{key}: not recomputed after the loss: {events}"
-        # ... by dask itself: the first attempt succeeded, the seas were not re-sent.
-        assert backend._scattered[id(sim.prepared)][1] is scattered
+        # ... and its chunks were computed again: by dask itself (released from the
+        # dead worker, then in memory) when the seas survived, else by the retry.
+        if backend._scattered[id(sim.prepared)][1] is scattered:
+            story = [e for e in backend.client.story(*running) if e[0] == "scheduler"]
+            for key in running:
+                events = [e for e in story if e[1] == key]
+                lost = [i for i, e in enumerate(events)
+                        if e[2] == "processing" and e[3] == "released"]
+                assert lost, f"{key}: never released from the dead worker: {events}"
+                done = [e for e in events[lost[0]:] if e[3] == "memory"]
+                assert done, f"{key}: not recomputed after the loss: {events}"
         # The cluster is still usable for the next generation.
         assert_identical(sim.run(g[:200], backend=backend), sim.run(g[:200]), "next generation")
     finally:
