@@ -16,7 +16,7 @@ Objectives (all minimised)
    -Cp,min at its effective angle of attack (see ``optiride.actuators``). The two foils
    are combined per condition by ``cavitation_combine``: ``"max"`` (default: the worse
    foil, since either one cavitating erodes it) or ``"mean"``. Variant ``"smooth"``: the
-   time mean of a logistic of (-Cp,min - sigma), ``p_cavitation_smooth`` [-], which
+   time mean of a C1 smoothstep of (-Cp,min - sigma), ``p_cavitation_smooth`` [-], which
    varies continuously with the gains and gives the search a slope where the fraction
    is flat at 0.
 3. **Control effort** ``effort_frac`` [-]: the mean over the fitted actuators of
