@@ -11,8 +11,8 @@
                          [--sample-rate-hz F]
 
 With no arguments: the ``paper`` problem (40 kn, SSN5, head seas, 2 wave realisations of
-600 s at the simulator's dt 0.025 s), 400 generations of 64: about a minute on two
-cores (measured: 47 s wall, 32 s CPU, on 2 cores shared with other work), written to
+600 s at the simulator's dt 0.025 s), 1000 generations of 64: about a minute on two
+cores (measured: 58 s wall on an idle 2-core machine), written to
 runs/paper-<time>/; the last line says which files it wrote where. --gens counts generations
 from the start of the run (so --resume DIR --gens N extends a finished run to N).
 Errors end with one line on stderr and exit status 2; a run is never overwritten.
@@ -31,7 +31,7 @@ import sys
 from pathlib import Path
 
 DEFAULT_POP = 64
-DEFAULT_GENS = 400  # about a minute on 2 cores at dt 0.025 s (measured, see above)
+DEFAULT_GENS = 1000  # about a minute on 2 cores at dt 0.025 s (measured, see above)
 
 
 class _Parser(argparse.ArgumentParser):
