@@ -51,10 +51,10 @@ def actuator_step(angle, command, rate_max, angle_min, angle_max, dt, lag=1.0):
 
 
 # Cephes atan.c (S. L. Moshier), double precision: relative error about 1e-16.
-_ATAN_P = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
+ATAN_P = (-8.750608600031904122785e-01, -1.615753718733365076637e01,
            -7.500855792314704667340e01, -1.228866684490136173410e02,
            -6.485021904942025371773e01)
-_ATAN_Q = (2.485846490142306297962e01, 1.650270098316988542046e02,
+ATAN_Q = (2.485846490142306297962e01, 1.650270098316988542046e02,
            4.328810604912902668951e02, 4.853903996359136964868e02,
            1.945506571482613964425e02)
 _T3P8 = 2.41421356237309504880
@@ -84,10 +84,10 @@ def atan(x):
     b2 = b * b
     b3 = b2 * b
     b4 = b2 * b2
-    p = (((_ATAN_P[0] * a + _ATAN_P[1] * b) * a + _ATAN_P[2] * b2) * a + _ATAN_P[3] * b3) * a \
-        + _ATAN_P[4] * b4
-    q = ((((a + _ATAN_Q[0] * b) * a + _ATAN_Q[1] * b2) * a + _ATAN_Q[2] * b3) * a
-         + _ATAN_Q[3] * b4) * a + _ATAN_Q[4] * b4 * b
+    p = (((ATAN_P[0] * a + ATAN_P[1] * b) * a + ATAN_P[2] * b2) * a + ATAN_P[3] * b3) * a \
+        + ATAN_P[4] * b4
+    q = ((((a + ATAN_Q[0] * b) * a + ATAN_Q[1] * b2) * a + ATAN_Q[2] * b3) * a
+         + ATAN_Q[3] * b4) * a + ATAN_Q[4] * b4 * b
     r = y + (n * (q + a * p) / (d * q) + more)
     return r if x >= 0.0 else -r
 

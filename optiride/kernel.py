@@ -24,7 +24,7 @@ import numba
 import numpy as np
 
 from .constants import G, P_ATM_KPA, P_VAPOUR_KPA, RHO_SEA
-from .actuators import _ATAN_P, _ATAN_Q, CAVITATION_SMOOTH_WIDTH, atan
+from .actuators import ATAN_P, ATAN_Q, CAVITATION_SMOOTH_WIDTH, atan
 from .controllers import pid_coefficients as pid_coefficients_py
 from .reference import DIVERGENCE_WVA
 
@@ -61,8 +61,8 @@ HIST_SIGNALS = ("wva_ms2", "weighted_wva_ms2", "heave_m", "pitch_rad", "tf_angle
                 "fl_submergence_m")
 
 _atan = numba.njit(inline="always", cache=True, error_model="numpy")(atan)
-_AP0, _AP1, _AP2, _AP3, _AP4 = _ATAN_P
-_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = _ATAN_Q
+_AP0, _AP1, _AP2, _AP3, _AP4 = ATAN_P
+_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = ATAN_Q
 pid_coefficients = numba.njit(inline="always", cache=True)(pid_coefficients_py)
 
 

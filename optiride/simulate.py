@@ -135,7 +135,7 @@ def modal_filter(ad, bd, c):
     w, v = np.linalg.eig(ad)
     order = np.argsort(-np.abs(w.imag) + 1e-9 * np.arange(len(w)))  # keep pairs together
     w, v = w[order], v[:, order]
-    wr, vr = cdf2rdf(w, v)
+    _, vr = cdf2rdf(w, v)
     t_inv = np.linalg.inv(vr)
     am = t_inv @ ad @ vr
     blocks = np.zeros_like(am)
