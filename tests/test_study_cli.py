@@ -174,9 +174,18 @@ def test_grid_run_records_its_approximations(tmp_path):
 
 
 def test_process_backend_gives_the_same_front(tmp_path, finished_run):
-    pytest.importorskip("optiride.parallel")
     folder = tmp_path / "proc"
     proc = cli("--out", folder, "--gens", 3, "--seed", 5, *FAST[:-2], "--n-jobs", 2,
                "--backend", "processes")
+    assert proc.returncode == 0, proc.stderr
+    assert np.array_equal(read_front(folder)[1], read_front(finished_run)[1])
+
+
+def test_dask_backend_gives_the_same_front(tmp_path, finished_run):
+    """--backend dask without --scheduler starts a LocalCluster on 127.0.0.1; the front
+    is bit-identical to the threads back-end's (same seed, same budget)."""
+    folder = tmp_path / "dask"
+    proc = cli("--out", folder, "--gens", 3, "--seed", 5, *FAST[:-2], "--n-jobs", 2,
+               "--backend", "dask")
     assert proc.returncode == 0, proc.stderr
     assert np.array_equal(read_front(folder)[1], read_front(finished_run)[1])
