@@ -226,15 +226,13 @@ def prepare_condition(vessel, condition, dt):
         comps = waves.random_phase_components(lambda w: spec_fn(w, hs, tp), speed, n_steps, dt,
                                               rng, c.heading)
     else:
-        peak = c.peak_encounter_frequency
-        exact = c.ssn == 5 and abs(c.speed_kn - 40.0) < 1e-9 and c.heading_deg == 180.0 \
+        printed = c.ssn == 5 and abs(c.speed_kn - 40.0) < 1e-9 and c.heading_deg == 180.0 \
             and c.hs is None and c.tp is None
-        if not exact:
+        peak = waves.SHAPING_FILTER_PEAK if printed else c.peak_encounter_frequency
+        if not printed:
             approximations.append(f"shaping filter for {c.label()}: eq. 13 (SSN5, 40 kn) "
                                   f"stretched to peak at {peak:.3f} rad/s and scaled to Hs")
-            comps = waves.shaping_filter_components(hs, speed, n_steps, dt, rng, c.heading, peak)
-        else:
-            comps = waves.shaping_filter_components(hs, speed, n_steps, dt, rng, c.heading)
+        comps = waves.shaping_filter_components(hs, speed, n_steps, dt, rng, c.heading, peak)
     heave_g, pitch_g, note = force_gains(vessel, comps, c.speed_kn)
     if note:
         approximations.append(note)
@@ -260,7 +258,8 @@ def prepare_condition(vessel, condition, dt):
         return comps.series(None, x=x) * ramp_out
 
     return PreparedCondition(
-        condition=c, dt=float(dt), speed=speed, wva_x=float(vessel.wva_x), n_transient=n_transient, n_record=n_record,
+        condition=c, dt=float(dt), speed=speed, wva_x=float(vessel.wva_x),
+        n_transient=n_transient, n_record=n_record,
         ad=ad, bd=bd, c_wva=c_wva, d_wva=d_wva,
         force_out=np.ascontiguousarray(force_out), force_mid=np.ascontiguousarray(force_mid),
         eta_cog=comps.series(None) * ramp_out,
