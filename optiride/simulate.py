@@ -5,7 +5,7 @@ Axes, everywhere in optiride: candidates first, conditions second, time last.
     gains                 [n_candidates, 7]        columns GAIN_COLUMNS
     result.metrics[name]  [n_candidates, n_conditions]   units in the name (METRIC_UNITS)
     result.diverged       [n_candidates, n_conditions]   bool
-    result.histories[i]   {signal: [n_steps]} for the requested candidate indices i
+    result.histories[i][c]  {signal: [n_steps]} for requested candidate i, condition c
 
 Usage::
 
