@@ -241,7 +241,9 @@ def _make_kernel(record, tf_flow_terms, fl_flow_terms):
                     new_fl = min(max(nw, fl_lo), fl_hi)
                     b[S_IFL * CHUNK + j] += b[(R_G + 4) * CHUNK + j] * wva + k_t * ((new_fl - old_fl) * fl_ilag - (cmd - old_fl))
                     b[S_DFL * CHUNK + j] = dfl
-                    # --- running sums for the metrics
+                    # --- running sums for the metrics (the T-foil and flap blocks below are
+                    # the same sums; they stay written out so that the loop body is one
+                    # straight-line block for the vectoriser)
                     b[(R_ACC + A_ABS) * CHUNK + j] += abs(wva)
                     b[(R_ACC + A_SQ) * CHUNK + j] += wva * wva
                     b[(R_ACC + A_AW2) * CHUNK + j] += aw * aw
