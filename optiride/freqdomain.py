@@ -239,16 +239,23 @@ def _outputs(e, x, angle, foils):
     return np.array([y[k] for k in OUTPUTS])
 
 
+def _wva_from_state(xi, f_out, idx, foils, plant):
+    """(plant state x, applied angles, actuator force, WVA) at one instant: the foils'
+    lift from their angles and eq. 17's linearised incidence, then eq. 14."""
+    c_wva, d_wva = plant[2:]
+    x = xi[:4]
+    angle = {f.tag: xi[idx[f"{f.tag}_angle"]] for f in foils}
+    f_act = sum((f.dirn * f.gain * (angle[f.tag] - f.flow @ x) for f in foils), np.zeros(2))
+    return x, angle, f_act, c_wva @ x + d_wva @ (f_out + f_act)
+
+
 def _sampled_step(xi, f_out, f_mid, *, idx, foils, plant, pid_tf, dt):
     """One step k -> k+1 of the kernel's loop, linearised (see ``optiride.reference``):
     WVA from the state and the applied angles, each servo closes the fraction
     1 - exp(-dt/tau) of the gap to its PID's command, the plant advances under the
     wave force at t_k + dt/2 and the lift with the angle's ramp averaged."""
-    ad, bd, c_wva, d_wva = plant
-    x = xi[:4]
-    angle = {f.tag: xi[idx[f"{f.tag}_angle"]] for f in foils}
-    f_act = sum((f.dirn * f.gain * (angle[f.tag] - f.flow @ x) for f in foils), np.zeros(2))
-    e = c_wva @ x + d_wva @ (f_out + f_act)
+    ad, bd = plant[:2]
+    x, angle, f_act, e = _wva_from_state(xi, f_out, idx, foils, plant)
     new = np.zeros_like(xi)
     f_step = np.zeros(2)
     for f in foils:
@@ -304,11 +311,8 @@ def _continuous_step(xi, f_out, f_mid, *, idx, foils, plant, pid_tf, dt=None):
 
 def _continuous_step_lagged(xi, f_out, f_mid, *, idx, foils, plant, pid_tf):
     """The continuous loop with servo lags (every foil's angle a state)."""
-    a, b, c_wva, d_wva = plant
-    x = xi[:4]
-    angle = {f.tag: xi[idx[f"{f.tag}_angle"]] for f in foils}
-    f_act = sum((f.dirn * f.gain * (angle[f.tag] - f.flow @ x) for f in foils), np.zeros(2))
-    e = c_wva @ x + d_wva @ (f_out + f_act)
+    a, b = plant[:2]
+    x, angle, f_act, e = _wva_from_state(xi, f_out, idx, foils, plant)
     new = np.zeros_like(xi)
     for f in foils:
         integ = xi[idx[f"{f.tag}_int"]] if f.ki else 0.0
