@@ -156,7 +156,8 @@ def test_worker_killed_mid_generation_is_recomputed(ferry):
         while not backend.client.processing().get(victim):
             assert time.monotonic() < deadline, "the victim never received a chunk"
             time.sleep(0.02)
-        time.sleep(0.2)                      # let the victim get into the kernel
+        # Read what the victim holds and kill it at once: a chunk takes ~0.5 s, so none
+        # of these can finish in between (a pause here let one finish under load).
         running = backend.client.processing()[victim]
         os.kill(pids[victim], signal.SIGKILL)
         assert worker.is_alive(), "premise: the generation was still running at the kill"
