@@ -66,7 +66,7 @@ CHUNK = 64
 #: precision, accumulators in double; ``BatchSimulator(precision=...)``).
 PRECISIONS = ("f64", "f32")
 #: Part of the cache key with the generated source (bump to force a rebuild of every cached kernel).
-GENERATOR_VERSION = 2
+GENERATOR_VERSION = 3
 
 
 def _prefer_512_bit_vectors():
@@ -109,6 +109,23 @@ def chunk_bounds(n, threads=1, width=CHUNK):
     m = -(-n // width)
     m = min(-(-m // threads) * threads, groups)
     return ((np.arange(m + 1) * groups) // m * VECTOR).astype(np.int64)
+
+
+def task_table(n, n_records, threads=1, width=CHUNK):
+    """The kernel's tasks ``[n_tasks, 3]`` (int64: record, first row, end row) for ``n``
+    candidates on ``n_records`` sea records: every record's chunks (``chunk_bounds``),
+    record after record. numba gives each thread a contiguous block of tasks, so the
+    threads share the records' chunks: for 100 candidates on 18 records (chunks of 48
+    and 56 lanes) each of two threads steps 9 x 104 lanes, where one call per record
+    would leave the 48-lane thread idle an eighth of the time."""
+    bounds = chunk_bounds(n, threads, width)
+    m = bounds.size - 1
+    t = np.empty((int(n_records) * m, 3), dtype=np.int64)
+    for r in range(int(n_records)):
+        t[r * m:(r + 1) * m, 0] = r
+        t[r * m:(r + 1) * m, 1] = bounds[:-1]
+        t[r * m:(r + 1) * m, 2] = bounds[1:]
+    return t
 
 
 # -- names of parameters and history signals ----------------------------------------
@@ -368,16 +385,20 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     # reference loop to 1e-9.
     w("@numba.njit(parallel=True, cache=True, error_model='numpy')")
     w("def run_batch(gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out, "
-      "diverged_out, hist, bounds):")
+      "diverged_out, hist, tasks):")
     I1, I2, I3, I4 = "    ", "        ", "            ", "                "
-    w(I1 + "n = gains.shape[0]")
-    w(I1 + "n_steps = force_out.shape[0]")
-    w(I1 + "n_chunks = bounds.shape[0] - 1")
+    w(I1 + "n_steps = force_out.shape[1]")
+    w(I1 + "n_tasks = tasks.shape[0]")
+    # one task = one chunk of candidates on one sea record: the records' tasks share the
+    # threads, so a population whose chunks do not divide evenly among the threads is
+    # balanced over the records instead
+    w(I1 + "for c in numba.prange(n_tasks):")
+    w(I2 + "rec = tasks[c, 0]")
+    w(I2 + "lo = tasks[c, 1]")
+    w(I2 + "cw = tasks[c, 2] - lo")
+    w(I2 + "n_tr = n_transient[rec]")
     for k, name in enumerate(parameter_names(L)):
-        w(I1 + f"p_{name} = P[{k}]")
-    w(I1 + "for c in numba.prange(n_chunks):")
-    w(I2 + "lo = bounds[c]")
-    w(I2 + "cw = bounds[c + 1] - lo")
+        w(I2 + f"p_{name} = P[rec, {k}]")
     w(I2 + f"b = np.zeros({n_buf} * CHUNK{', dtype=np.float32' if f32 else ''})")
     if f32:
         w(I2 + f"ba = np.zeros({max(len(accs), 1)} * CHUNK)")
@@ -418,22 +439,20 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     for ai in range(len(acts)):
         bias = buf(gain_row(ai, None, "bias")) if ctrl[ai].bias else "0.0"
         w(I3 + f"{buf(R_ANG[ai])} = min(max({bias}, p_a{ai}_lo), p_a{ai}_hi)")
+    # The step loop is written twice: over the transient without the accumulators (their
+    # rows start at 0 where the scored record begins, as the buffer is zeroed), then over
+    # the scored record with them; the dynamics are the same lines in both.
+    step_start = len(lines)
     w(I2 + "for k in range(n_steps):")
-    w(I3 + "if k == n_transient:")
-    w(I4 + f"for r in range({R_ACC} * CHUNK, {R_G} * CHUNK):")
-    w(I4 + "    b[r] = 0.0")
-    if f32:
-        w(I4 + f"for r in range({len(accs)} * CHUNK):")
-        w(I4 + "    ba[r] = 0.0")
     for d in range(m):
-        w(I3 + f"fo{d} = force_out[k, {d}]")
-        w(I3 + f"fm{d} = force_mid[k, {d}]")
+        w(I3 + f"fo{d} = force_out[rec, k, {d}]")
+        w(I3 + f"fm{d} = force_mid[rec, k, {d}]")
     for ai, a in enumerate(acts):
-        w(I3 + f"eta{ai} = eta[k, {ai}]")
+        w(I3 + f"eta{ai} = eta[rec, k, {ai}]")
         if a.physics.orbital and flow[ai]:
-            w(I3 + f"wv{ai} = wvel[k, {ai}]")
+            w(I3 + f"wv{ai} = wvel[rec, k, {ai}]")
         if a.physics.smith and a.physics.cavitates:
-            w(I3 + f"hd{ai} = head[k, {ai}]")
+            w(I3 + f"hd{ai} = head[rec, k, {ai}]")
     # the foils' flow angle, in a pass of its own
     for ai, a in enumerate(acts):
         if not flow[ai]:
@@ -603,6 +622,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         qexpr[pre + "drag_power"] = f"(dr{ai} * p_a{ai}_du)"
         qexpr[pre + "area"] = size("sa", ai, "A0")
         qexpr[pre + "rate_max"] = size("srm", ai, "rm")
+    acc_start = len(lines)
     for k, (op, q) in enumerate(accs):
         if q not in qexpr:
             raise ValueError(f"metric quantity {q!r}: not a quantity of this layout")
@@ -617,6 +637,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
             w(J + f"{row} += abs({e})")
         else:  # maxabs
             w(J + f"{row} = max({row}, abs({e}))")
+    acc_end = len(lines)
     if record:
         w(J + "if not dead:")
         w(J + "    col = lo + j")
@@ -627,7 +648,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         for ai in range(len(acts)):
             sig += [f"old{ai}", f"aoa{ai}", f"l{ai}", f"h{ai}"]
         for s, v in enumerate(sig):
-            w(J + f"    hist[{s}, k, col] = {v}")
+            w(J + f"    hist[rec, {s}, k, col] = {v}")
     for ai in range(len(acts)):
         w(J + f"{buf(R_ANG[ai])} = new{ai}")
     for oi in d_outputs:
@@ -650,13 +671,20 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     for i in range(n):
         terms = [f"p_ad_{i}_{j} * x{j}" for j in range(n)] + [f"p_bd_{i}_{d} * u{d}" for d in range(m)]
         w(J + f"{buf(R_X, i)} = " + " + ".join(terms))
+    step = lines[step_start + 1:]
+    transient = lines[step_start + 1:acc_start] + lines[acc_end:]
+    del lines[step_start:]
+    w(I2 + "for k in range(min(n_tr, n_steps)):")
+    lines.extend(transient)
+    w(I2 + "for k in range(n_tr, n_steps):")
+    lines.extend(step)
     w(I2 + "for j in range(cw):")
-    w(I3 + f"diverged_out[lo + j] = {buf(R_DEAD)} > 0.5")
+    w(I3 + f"diverged_out[rec, lo + j] = {buf(R_DEAD)} > 0.5")
     w(I3 + f"for a in range({len(accs)}):")
     if f32:
-        w(I4 + "acc_out[lo + j, a] = ba[a * CHUNK + j]")
+        w(I4 + "acc_out[rec, lo + j, a] = ba[a * CHUNK + j]")
         return _single_precision("\n".join(lines) + "\n")
-    w(I4 + f"acc_out[lo + j, a] = b[({R_ACC} + a) * CHUNK + j]")
+    w(I4 + f"acc_out[rec, lo + j, a] = b[({R_ACC} + a) * CHUNK + j]")
     return "\n".join(lines) + "\n"
 
 
@@ -770,5 +798,5 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
     return module.run_batch
 
 
-__all__ = ["CHUNK", "PRECISIONS", "VECTOR", "chunk_bounds", "generate_source", "get_kernel", "history_signals", "parameter_names",
+__all__ = ["CHUNK", "PRECISIONS", "VECTOR", "chunk_bounds", "task_table", "generate_source", "get_kernel", "history_signals", "parameter_names",
            "parameter_values"]

@@ -36,6 +36,7 @@ from .conditions import PreparedCondition, SeaCondition, prepare_condition
 from .controllers import GAIN_COLUMNS, PIDStructure, validate_gains
 from .heave_pitch import ferry_metrics, vessel_layout
 from .loop import loop_from_condition
+from .loopset import LoopSet, as_loopset, single_stack
 from .metrics import accumulators, finalise, needed
 
 #: Default time step [s]: halving it changes no metric by more than 1 %
@@ -74,37 +75,54 @@ class SimulationResult:
 
 
 def run_kernel(loop, gains, record=False, bounds=None, precision="f64"):
-    """Run the compiled kernel on one prepared loop.
-
-    Returns (acc [n, n_acc], diverged [n], hist [n_signals, n_steps, n] or None), the
+    """Run the compiled kernel of ``loop.layout`` for ``gains`` [n, n_gains] on one
+    prepared loop: (acc [n, n_acc], diverged [n], hist [n_signals, n_steps, n] or None),
     accumulator columns those of ``optiride.metrics.accumulators(layout.metrics)``.
     The number of threads is numba's current setting (``numba.set_num_threads``);
     ``bounds``: the chunks (default ``optiride.kernel.chunk_bounds`` for those threads);
     ``precision``: "f64", or "f32" (``optiride.kernel.PRECISIONS``: the gains, parameters
     and open-loop inputs are passed in single precision; accumulators stay float64)."""
+    acc, div, hist = run_stack(single_stack(loop), gains, record, bounds, precision)
+    return acc[0], div[0], (hist[0] if record else None)
+
+
+def run_stack(stack, gains, record=False, bounds=None, precision="f64"):
+    """The kernel on every record of a :class:`optiride.loopset.LoopStack` in one call:
+    (acc [n_records, n, n_acc], diverged [n_records, n], hist [n_records, n_signals,
+    n_steps, n] or None). ``bounds``: the chunks of each record (default
+    ``optiride.kernel.chunk_bounds``); the tasks are ``kernel.task_table``'s. Other
+    arguments as :func:`run_kernel`."""
     import numba
 
-    layout = loop.layout
+    layout = stack.layout
     n = gains.shape[0]
+    n_rec = stack.n_records
     if bounds is None:
-        bounds = kernel.chunk_bounds(n, numba.get_num_threads())
-    bounds = np.asarray(bounds, dtype=np.int64)
-    n_pad = max(n, int(bounds[-1]))          # whole vectors; padding rows are zeros
+        tasks = kernel.task_table(n, n_rec, numba.get_num_threads())
+    else:
+        bounds = np.asarray(bounds, dtype=np.int64)
+        m = bounds.size - 1
+        tasks = np.empty((n_rec * m, 3), dtype=np.int64)
+        tasks[:, 0] = np.repeat(np.arange(n_rec), m)
+        tasks[:, 1] = np.tile(bounds[:-1], n_rec)
+        tasks[:, 2] = np.tile(bounds[1:], n_rec)
+    width = tasks[:, 2] - tasks[:, 1]
+    if tasks.size and (width.max() > kernel.CHUNK or width.min() < 0 or tasks[:, 1].min() < 0):
+        raise ValueError(f"bounds: chunks must be increasing and at most {kernel.CHUNK} "
+                         f"candidates wide (the kernel's buffer), got {bounds.tolist()}")
+    n_pad = max(n, int(tasks[:, 2].max()) if tasks.size else 0)   # whole vectors; padding rows are zeros
     padded = np.zeros((n_pad, gains.shape[1]))
     padded[:n] = gains
-    gains = padded
     n_acc = len(accumulators(layout.metrics))
-    acc = np.zeros((n_pad, n_acc))
-    div = np.zeros(n_pad, dtype=np.bool_)
+    acc = np.zeros((n_rec, n_pad, n_acc))
+    div = np.zeros((n_rec, n_pad), dtype=np.bool_)
     n_sig = len(kernel.history_signals(layout))
-    hist = np.zeros((n_sig, loop.n_steps, n_pad) if record else (1, 1, 1))
+    n_steps = stack.force_out.shape[1]
+    hist = np.zeros((n_rec, n_sig, n_steps, n_pad) if record else (1, 1, 1, 1))
     fn = kernel.get_kernel(layout, record, precision=precision)
-    inputs = (gains, kernel.parameter_values(layout, loop), loop.force_out, loop.force_mid,
-              loop.eta, loop.wvel, loop.head)
-    if precision == "f32":
-        inputs = tuple(np.ascontiguousarray(a, dtype=np.float32) for a in inputs)
-    fn(*inputs, loop.n_transient, acc, div, hist, bounds)
-    return acc[:n], div[:n], (hist[:, :, :n] if record else None)
+    g = np.ascontiguousarray(padded, dtype=np.float32) if precision == "f32" else padded
+    fn(g, *stack.inputs(precision), stack.n_transient, acc, div, hist, tasks)
+    return acc[:, :n], div[:, :n], (hist[..., :n] if record else None)
 
 
 def loop_metrics(loop, acc):
@@ -117,20 +135,24 @@ def loop_metrics(loop, acc):
 def evaluate_chunk(loops, gains, precision="f64"):
     """Metrics of one chunk of the population over every prepared loop:
     (metrics {name: [n, n_conditions]}, diverged [n, n_conditions]). This is the unit of
-    work that the parallel back-ends ship to workers. Diverged runs take each metric's
-    finite ``penalty``. precision: the kernel's (``run_kernel``)."""
+    work that the parallel back-ends ship to workers. ``loops``: an
+    :class:`optiride.loopset.LoopSet` (a simulator's: one kernel call per stack of
+    records), or a sequence of prepared loops (stacked here, a copy). Diverged runs take
+    each metric's finite ``penalty``. precision: the kernel's (``run_kernel``)."""
+    loops = as_loopset(loops)
     n = gains.shape[0]
     nc = len(loops)
     registry = loops[0].layout.metrics
     metrics = {m.name: np.empty((n, nc)) for m in registry}
     diverged = np.zeros((n, nc), dtype=bool)
-    for ci, lp in enumerate(loops):
-        acc, div, _ = run_kernel(lp, gains, precision=precision)
-        fin = loop_metrics(lp, acc)
-        for m in registry:
-            v = fin[m.name]
-            metrics[m.name][:, ci] = np.where(div | ~np.isfinite(v), m.penalty, v)
-        diverged[:, ci] = div
+    for st in loops.stacks:
+        acc, div, _ = run_stack(st, gains, precision=precision)
+        for r, ci in enumerate(st.index):
+            fin = loop_metrics(loops[ci], acc[r])
+            for m in registry:
+                v = fin[m.name]
+                metrics[m.name][:, ci] = np.where(div[r] | ~np.isfinite(v), m.penalty, v)
+            diverged[:, ci] = div[r]
     return metrics, diverged
 
 
@@ -174,7 +196,7 @@ class BatchSimulator:
         self.layout = vessel_layout(vessel, controllers, pid, metrics, design)
         self.conditions = tuple(conditions)
         self.prepared = tuple(prepare_condition(vessel, c, self.dt) for c in conditions)
-        self.loops = tuple(loop_from_condition(self.layout, p) for p in self.prepared)
+        self.loops = LoopSet(loop_from_condition(self.layout, p) for p in self.prepared)
         approx = []
         for p in self.prepared:
             for a in p.approximations:
@@ -194,7 +216,8 @@ class BatchSimulator:
         if key not in cache:
             layout = vessel_layout(self.vessel, self.controllers, self.pid,
                                    needed(self.layout.metrics, key), self.design)
-            cache[key] = tuple(loop_from_condition(layout, p) for p in self.prepared)
+            cache[key] = LoopSet((loop_from_condition(layout, p) for p in self.prepared),
+                                 same_seas=self.loops)
         return cache[key]
 
     def run(self, gains, histories=None, n_jobs=1, backend=None, metrics=None,
