@@ -21,10 +21,17 @@ Lanes (``lanes``): for each population the chunks ``optiride.kernel.chunk_bounds
 makes on this machine's cores: padded lanes (computed and thrown away: the population
 is padded to whole vectors of 8, the chunks have run-time widths) over lanes
 (``lane_waste``), the chunk widths, and how much more the busiest thread steps than an
-even share (``thread_imbalance``; numba's prange gives each thread a block of chunks).
+even share (``thread_imbalance`` for one record, ``thread_imbalance_18_records`` for
+the grid's 18 in one call; numba's prange gives each thread a block of tasks).
 ``lane_waste_max_16_10000`` is the worst over populations 16..10 000, and
 ``lane_waste_max_133_10000`` from 133 up (below 133 one vector's padding, at most 7
 lanes, is more than 5 %).
+
+Records (``stacking``): the grid problem's 18 sea records (9 conditions x 2
+realisations) of a generation of 100 candidates in one kernel call (the tasks of
+``optiride.loopset``: each record's chunks, shared by the threads) against one call per
+record, on the search-mode loops; ``stacked_over_per_record`` is the ratio of their
+best times (rounds interleaved).
 
 The load average (1 min) is recorded before and after each timing, and each run's CPU
 seconds (``cpu_s``, all threads of this process): on a shared machine compare ratios,
@@ -81,7 +88,19 @@ def lanes(pop, threads=None):
             "chunk_widths": sorted({int(w) for w in widths}), "vector": VECTOR,
             "lanes": lanes_, "padded_lanes": lanes_ - pop, "lane_waste": (lanes_ - pop) / lanes_,
             "busiest_thread_lanes": max(per_thread),
-            "thread_imbalance": max(per_thread) / (lanes_ / threads) - 1.0}
+            "thread_imbalance": max(per_thread) / (lanes_ / threads) - 1.0,
+            "thread_imbalance_18_records": _imbalance(pop, threads, 18)}
+
+
+def _imbalance(pop, threads, records):
+    """How much more the busiest thread steps than an even share, for ``pop`` candidates
+    on ``records`` sea records in one call (``optiride.kernel.task_table``; numba gives
+    each thread a contiguous block of tasks)."""
+    from optiride.kernel import task_table
+
+    t = task_table(pop, records, threads)
+    per = [int((b[:, 2] - b[:, 1]).sum()) for b in np.array_split(t, threads)]
+    return max(per) / (sum(per) / threads) - 1.0
 
 
 def _run(argv):
@@ -175,6 +194,46 @@ def kernel_modes(rounds=4, n=1024):
             "load_average_1min_end": _load()}
 
 
+def stacking(rounds=4, n=100):
+    """One kernel call over a generation's 18 sea records of the grid problem (the
+    stacked tasks of ``optiride.loopset``) against one call per record, side by side, on
+    the grid's search-mode loops (see the module doc): seconds of each (best of
+    ``rounds``), ``stacked_over_per_record`` their ratio, and the accumulators' largest
+    difference (0: the same bits)."""
+    from optiride.loopset import single_stack
+    from optiride.problems import make_problem
+    from optiride.simulate import numba_threads, run_kernel, run_stack
+
+    problem = make_problem("grid", n_seeds=2, n_jobs=-1)
+    loops = problem.simulator._loops_for(problem.search_metric_names())
+    rng = np.random.default_rng(0)
+    gains = problem.space.to_gains(rng.uniform(problem.xl, problem.xu, size=(n, problem.n_var)))
+    singles = [single_stack(lp) for lp in loops]
+    best = {"per_record": float("inf"), "stacked": float("inf")}
+    load0 = _load()
+    with numba_threads(-1):
+        per = np.stack([run_kernel(lp, gains)[0] for lp in loops])
+        stacked = run_stack(loops.stacks[0], gains)[0]
+        for _ in range(rounds):
+            for label in ("per_record", "stacked", "stacked", "per_record"):
+                time.sleep(0.05)
+                t0 = time.perf_counter()
+                if label == "stacked":
+                    run_stack(loops.stacks[0], gains)
+                else:
+                    for st in singles:
+                        run_stack(st, gains)
+                best[label] = min(best[label], time.perf_counter() - t0)
+    steps = loops[0].n_steps
+    return {"candidates": n, "records": len(loops), "steps": steps,
+            "per_record_s": best["per_record"], "stacked_s": best["stacked"],
+            "stacked_over_per_record": best["per_record"] / best["stacked"],
+            "stacked_candidate_steps_per_s": n * len(loops) * steps / best["stacked"],
+            "accumulators_max_abs_diff": float(np.max(np.abs(per - stacked))),
+            "rounds": rounds, "load_average_1min_start": load0,
+            "load_average_1min_end": _load()}
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--json", action="store_true")
@@ -193,6 +252,8 @@ def main(argv=None):
     if a.only in (None, "kernel"):
         result["kernel"] = kernel_modes()
         result["search_over_full"] = result["kernel"]["search_over_full"]
+        result["stacking"] = stacking()
+        result["stacked_over_per_record"] = result["stacking"]["stacked_over_per_record"]
     result["lanes"] = [lanes(p) for p in POPULATIONS]
     result["lane_waste_pop100"] = lanes(100)["lane_waste"]
     result["lane_waste_max_16_10000"] = max(lanes(p)["lane_waste"] for p in range(16, 10001))
@@ -212,6 +273,11 @@ def main(argv=None):
               f"{k['search_candidate_steps_per_s']:.3g} {k['unit']}  search_over_full "
               f"{k['search_over_full']:.3f}  objectives max rel diff "
               f"{k['objectives_max_rel_diff']:.1e}")
+    if "stacking" in result:
+        st = result["stacking"]
+        print(f"records  {st['records']} records x {st['candidates']} candidates: one call "
+              f"{st['stacked_s']:.3f} s, one per record {st['per_record_s']:.3f} s, "
+              f"stacked_over_per_record {st['stacked_over_per_record']:.3f}")
     print(f"lanes    lane_waste_pop100 {result['lane_waste_pop100']:.3f}  max over 16..10000 "
           f"{result['lane_waste_max_16_10000']:.3f}, over 133..10000 "
           f"{result['lane_waste_max_133_10000']:.3f}")

@@ -3,12 +3,13 @@
 A run's memory grows with four sizes: the conditions (sea states x wave realisations),
 the steps per condition ((transient + duration) / dt), the population, and the number
 of worker copies. The figures below were measured with ``tracemalloc`` on this
-package (the paper problem's condition, 28 000 and 100 000 steps: 56 B per step kept,
-129 B per step at the peak of the preparation) and on pymoo 0.6.2 (a population of
+package (the paper problem's condition, 28 000 and 100 000 steps: 129 B per step at the
+peak of the preparation; kept, with the search mode's loops and the stacked inputs of
+``optiride.loopset``, 154 B per step, re-measured after the stacking) and on pymoo 0.6.2 (a population of
 100 000 asked 74.5 GiB = 8 pop^2 bytes for one distance matrix of its duplicate
 elimination); each is rounded up by about half again:
 
-    per condition and step, kept       PER_STEP_KEPT_B = 96 B   (wave forces, elevations)
+    per condition and step, kept       PER_STEP_KEPT_B = 240 B  (wave forces, elevations)
     per step, while one is prepared    PER_STEP_PEAK_B = 256 B  (FFT spectra, temporaries)
     per candidate and condition        PER_CANDIDATE_CONDITION_B = 1 kB (metrics, state)
     per candidate                      PER_CANDIDATE_B = 8 kB   (pymoo individuals)
@@ -26,7 +27,7 @@ from __future__ import annotations
 import math
 import os
 
-PER_STEP_KEPT_B = 96
+PER_STEP_KEPT_B = 240
 PER_STEP_PEAK_B = 256
 PER_CANDIDATE_CONDITION_B = 1024
 PER_CANDIDATE_B = 8192
