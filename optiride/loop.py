@@ -83,10 +83,20 @@ def discrete_filter(filt, dt):
     return mad, mbd, mc, float(sd)
 
 
+def discretise_layout(layout, dt):
+    """(ad, bd, filters): the layout's plant and filters discretised (ZOH) at ``dt`` [s];
+    they depend on the layout and the time step only, so the loops of one layout on
+    many seas share them (``prepare_loop(discrete=...)``)."""
+    a, b = layout.plant.state_space()
+    ad, bd = zoh(a, b, dt)
+    return ad, bd, tuple(discrete_filter(f, dt) for f in layout.filters)
+
+
 def prepare_loop(layout, *, dt, speed, n_transient, force_out, force_mid, eta, wvel=None,
-                 head=None):
+                 head=None, discrete=None):
     """A :class:`PreparedLoop` from the open-loop series (shapes in the module doc;
-    ``wvel`` and ``head`` None: zeros)."""
+    ``wvel`` and ``head`` None: zeros). ``discrete``: ``discretise_layout(layout, dt)``
+    if already made (None: made here)."""
     if not (math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
     if not (math.isfinite(speed) and speed > 0):
@@ -110,18 +120,17 @@ def prepare_loop(layout, *, dt, speed, n_transient, force_out, force_mid, eta, w
             raise ValueError(f"{name} must have shape ({n_steps}, {cols}), got {arr.shape}")
     if not 0 <= n_transient < n_steps - 1:
         raise ValueError(f"n_transient = {n_transient} leaves no scored record of {n_steps} steps")
-    a, b = layout.plant.state_space()
-    ad, bd = zoh(a, b, dt)
+    ad, bd, filters = discretise_layout(layout, dt) if discrete is None else discrete
     return PreparedLoop(layout, float(dt), float(speed), int(n_transient),
-                        int(n_steps - n_transient), ad, bd,
-                        tuple(discrete_filter(f, dt) for f in layout.filters),
+                        int(n_steps - n_transient), ad, bd, filters,
                         tuple(act.lift_gain(speed) for act in layout.actuators),
                         force_out, force_mid, eta, wvel, head)
 
 
-def loop_from_condition(layout, prepared):
+def loop_from_condition(layout, prepared, discrete=None):
     """The loop of a heave-pitch ``layout`` on a ``PreparedCondition`` (its forces and
-    each actuator's wave elevation, orbital velocity and dynamic pressure head)."""
+    each actuator's wave elevation, orbital velocity and dynamic pressure head);
+    ``discrete`` as :func:`prepare_loop`'s."""
     def stack(series, required=False):
         if not layout.actuators:
             return None
@@ -132,8 +141,8 @@ def loop_from_condition(layout, prepared):
                         n_transient=prepared.n_transient, force_out=prepared.force_out,
                         force_mid=prepared.force_mid, eta=stack(prepared.eta_at, required=True),
                         wvel=stack(getattr(prepared, "wvel_at", {})),
-                        head=stack(getattr(prepared, "head_at", {})))
+                        head=stack(getattr(prepared, "head_at", {})), discrete=discrete)
 
 
-__all__ = ["PreparedLoop", "discrete_filter", "loop_from_condition", "modal_filter",
+__all__ = ["PreparedLoop", "discrete_filter", "discretise_layout", "loop_from_condition", "modal_filter",
            "prepare_loop"]

@@ -35,7 +35,7 @@ from . import kernel
 from .conditions import PreparedCondition, SeaCondition, prepare_condition
 from .controllers import GAIN_COLUMNS, PIDStructure, validate_gains
 from .heave_pitch import ferry_metrics, vessel_layout
-from .loop import loop_from_condition
+from .loop import discretise_layout, loop_from_condition
 from .loopset import LoopSet, as_loopset, single_stack
 from .metrics import accumulators, finalise, needed
 
@@ -196,7 +196,7 @@ class BatchSimulator:
         self.layout = vessel_layout(vessel, controllers, pid, metrics, design)
         self.conditions = tuple(conditions)
         self.prepared = tuple(prepare_condition(vessel, c, self.dt) for c in conditions)
-        self.loops = LoopSet(loop_from_condition(self.layout, p) for p in self.prepared)
+        self.loops = self._loopset(self.layout)
         approx = []
         for p in self.prepared:
             for a in p.approximations:
@@ -208,6 +208,17 @@ class BatchSimulator:
     def gain_names(self):
         return self.layout.gain_names
 
+    def _loopset(self, layout, same_seas=None):
+        """The loops of ``layout`` on every prepared condition, stacked; the plant and
+        filters discretised once per time step, not once per sea."""
+        discrete = {}
+        loops = []
+        for p in self.prepared:
+            if p.dt not in discrete:
+                discrete[p.dt] = discretise_layout(layout, p.dt)
+            loops.append(loop_from_condition(layout, p, discrete[p.dt]))
+        return LoopSet(loops, same_seas=same_seas)
+
     def _loops_for(self, names):
         """The prepared loops of a layout computing only the metrics ``names`` and those
         they derive from (``optiride.metrics.needed``), built once per set of names."""
@@ -216,8 +227,7 @@ class BatchSimulator:
         if key not in cache:
             layout = vessel_layout(self.vessel, self.controllers, self.pid,
                                    needed(self.layout.metrics, key), self.design)
-            cache[key] = LoopSet((loop_from_condition(layout, p) for p in self.prepared),
-                                 same_seas=self.loops)
+            cache[key] = self._loopset(layout, same_seas=self.loops)
         return cache[key]
 
     def run(self, gains, histories=None, n_jobs=1, backend=None, metrics=None,
