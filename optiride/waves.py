@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from .constants import G
 
@@ -236,6 +235,8 @@ def shaping_filter_components(hs, speed, n_samples, dt, rng, heading=np.pi,
     1.56 stretches its frequency axis so that its peak falls there (an approximation the
     caller must flag). The output is scaled so that 4 * std = hs [m].
     """
+    from scipy import signal      # here, not at import: scipy.signal takes 0.4-0.8 s to load
+
     n_samples = int(n_samples)
     scale = peak_omega_e / SHAPING_FILTER_PEAK
     num = np.array(SHAPING_FILTER_NUM) / scale ** np.arange(len(SHAPING_FILTER_NUM) - 1, -1, -1)
