@@ -628,6 +628,8 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
             raise ValueError(f"metric quantity {q!r}: not a quantity of this layout")
         e = qexpr[q]
         row = acc_row(k)
+        if e == "0.0":               # structurally zero (a flap's cavitation): stays 0
+            continue
         if op == "sum":
             w(J + f"{row} += {e}")
         elif op == "sumsq":
