@@ -13,25 +13,28 @@ Array layout (the contract of ``optiride.simulate``): ``gains[n_candidates, n_ga
 design columns of ``layout.design``: an actuator's area [m^2] and rate limit [rad/s]
 per candidate, read per lane, so one compiled kernel serves every size: the lift gain
 p_a<i>_g x A / A_0, the emergence ramp depth and chord x sqrt(A / A_0), the rate step =
-rate limit x dt);
-``params[n_params]`` (``parameter_names``); open-loop inputs over time, shared by all
-candidates (common random numbers): ``force_out[n_steps, n_dof]`` and
-``force_mid[n_steps, n_dof]`` (the wave's generalised forces at t_k and t_k + dt/2),
-``eta[n_steps, n_actuators]`` (the wave elevation over each actuator), ``wvel`` and
-``head`` (the same shape: the sea's vertical orbital velocity [m/s] and dynamic
-pressure head [m] at each actuator, read only where its ``FoilModel`` asks); outputs
-``acc[n_candidates, n_acc]`` (running reductions over the scored record, columns
-``optiride.metrics.accumulators(layout.metrics)``), ``diverged[n_candidates]`` and, when
-recording, ``hist[n_signals, n_steps, n_candidates]`` (``history_signals``);
-``bounds[n_chunks + 1]`` the chunks' first rows of ``gains`` and the end (``chunk_bounds``;
-the caller pads ``gains`` to ``bounds[-1]`` rows).
+rate limit x dt). One call steps every sea record of a ``optiride.loopset.LoopStack``:
+``params[n_records, n_params]`` (``parameter_names``, one row per record); open-loop
+inputs over time, shared by all candidates (common random numbers):
+``force_out[n_records, n_steps, n_dof]`` and ``force_mid`` (the wave's generalised forces
+at t_k and t_k + dt/2), ``eta[n_records, n_steps, n_actuators]`` (the wave elevation over
+each actuator), ``wvel`` and ``head`` (the same shape: the sea's vertical orbital velocity
+[m/s] and dynamic pressure head [m] at each actuator, read only where its ``FoilModel``
+asks); ``n_transient[n_records]`` (int64); outputs ``acc[n_records, n_candidates, n_acc]``
+(running reductions over the scored record, columns
+``optiride.metrics.accumulators(layout.metrics)``), ``diverged[n_records, n_candidates]``
+and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
+(``history_signals``); ``tasks[n_tasks, 3]`` (record, first row of ``gains``, end row:
+``task_table``; the caller pads ``gains`` to the last end).
 
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
-(``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all); chunks run in parallel
-(numba prange), and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
+(``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all); the tasks (a chunk on a
+record) run in parallel (numba prange, each thread a contiguous block of them), and
+inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
 flat buffer with rows at compile-time offsets, so that it vectorises. Every operation
 that feeds back into the dynamics is written in the same order as in the reference, so
 that the two agree to rounding even where saturation makes the closed loop sensitive.
+The transient is stepped without the accumulators, the scored record with them.
 A layout with fewer metrics gets a kernel without their accumulators, and without a
 filter whose output no kept metric reduces (unless it records histories): the search
 mode of ``optiride.simulate.BatchSimulator.run(metrics=...)``. ``precision="f32"``
