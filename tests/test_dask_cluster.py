@@ -80,9 +80,10 @@ def test_dask_equals_threads(backend, sim, n):
 
 
 def _scattered_keys(client):
-    """Keys of every prepared loop (the seas of a simulator) held anywhere on the cluster."""
+    """Keys of every simulator's loops (a LoopSet: its seas, stacked) held anywhere on
+    the cluster."""
     return {k for keys in client.has_what().values() for k in keys
-            if str(k).startswith("PreparedLoop")}
+            if str(k).startswith("LoopSet")}
 
 
 def test_prepared_conditions_scattered_once(backend, ferry):
@@ -104,10 +105,10 @@ def test_prepared_conditions_scattered_once(backend, ferry):
         assert id(sim.loops) in backend._scattered
         if len(results) == 1:
             first = backend._scattered[id(sim.loops)][1]
-    futures = backend._scattered[id(sim.loops)][1]
-    assert futures is first, "the prepared conditions were scattered again"
-    assert len(futures) == len(sim.loops)
-    assert _scattered_keys(backend.client) - keys_before == {f.key for f in futures}
+    future = backend._scattered[id(sim.loops)][1]
+    assert future is first, "the prepared conditions were scattered again"
+    # one object, the LoopSet: its stacked seas go to the cluster once, as one key
+    assert _scattered_keys(backend.client) - keys_before == {future.key}
     for g, got in zip(gens, results):
         assert_identical(got, sim.run(g), "generation on dask")
 
@@ -201,7 +202,7 @@ def test_worker_holding_the_only_copy_of_the_seas_is_lost(ferry):
     backend = DaskBackend(n_workers=2)
     try:
         assert_identical(sim.run(g, backend=backend), want, "first generation")
-        (future,) = backend._scattered[id(sim.loops)][1]
+        future = backend._scattered[id(sim.loops)][1]      # one LoopSet, one key
         deadline = time.monotonic() + 30.0
         while len(backend.client.who_has([future])[future.key]) != 1:
             assert time.monotonic() < deadline, "extra replicas were never dropped"
@@ -214,7 +215,7 @@ def test_worker_holding_the_only_copy_of_the_seas_is_lost(ferry):
             time.sleep(0.05)
         assert_identical(sim.run(g, backend=backend), want, "generation after the loss")
         assert len(backend._scattered) == 1
-        (again,) = backend._scattered[id(sim.loops)][1]
+        again = backend._scattered[id(sim.loops)][1]
         assert again.key != future.key, "the seas were not scattered again"
     finally:
         backend.close()
