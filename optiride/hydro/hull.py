@@ -9,6 +9,7 @@ is in metres, mass in kg, density in kg/m^3. ``Hull`` is frozen; variants are ma
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,11 +23,12 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
 from optiride.constants import G
+from optiride.hydro import conformal
 
 RHO_WATER = 1025.0   # kg/m^3, sea water: optiride.constants.RHO_SEA (1.025 t/m^3)
 HULL_DIR = Path(__file__).resolve().parent.parent / "data" / "hulls"
-BUILTIN_HULLS = ("ferry110", "kcs", "kcs-lines", "kcs-t2015-model", "kcs-t2015-model-lines",
-                 "series60-50m")
+BUILTIN_HULLS = ("ferry110", "kcs", "kcs-lines", "kcs-offsets", "kcs-t2015-model",
+                 "kcs-t2015-model-lines", "kcs-t2015-model-offsets", "series60-50m")
 
 
 def _finite_positive(name, value):
@@ -46,7 +48,11 @@ class Hull:
     ``kyy``, ``kzz`` [m]; ``gm`` [m] transverse metacentric height (None: from the
     sections, KB + BM - KG); ``rho`` [kg/m^3]; ``midship_coefficient`` Cm [-] (read by
     Ikeda's roll damping). ``sources`` names where each number came from;
-    ``approximations`` what the hull still is.
+    ``approximations`` what the hull still is. ``section_maps`` [n_stations, 1 + N]
+    (optional): each station's N-term conformal map, M [m] then a_1, a_3, ... [-]
+    (:mod:`optiride.hydro.conformal`; M = 0 where a station has no wetted contour); when
+    given, strip theory uses these sections instead of Lewis forms of beam, draught and
+    area.
     """
 
     name: str
@@ -66,6 +72,7 @@ class Hull:
     midship_coefficient: float = 0.98
     sources: dict = field(default_factory=dict)
     approximations: tuple = ()
+    section_maps: np.ndarray | None = None
 
     def __post_init__(self):
         for name in ("x", "dx", "beam", "draught", "area"):
@@ -93,6 +100,14 @@ class Hull:
             raise ValueError(f"lcg: must be within the ship's length, got {self.lcg!r}")
         if self.gm is not None and not math.isfinite(self.gm):
             raise ValueError("gm: must be finite")
+        if self.section_maps is not None:
+            maps = np.asarray(self.section_maps, float)
+            if maps.ndim != 2 or maps.shape[0] != n or maps.shape[1] < 2:
+                raise ValueError(f"section_maps: need [{n} stations, 1 + N terms], got "
+                                 f"shape {maps.shape}")
+            if not np.all(np.isfinite(maps)) or np.any(maps[:, 0] < 0):
+                raise ValueError("section_maps: must be finite with scales M >= 0")
+            object.__setattr__(self, "section_maps", maps)
 
     # --- hydrostatics (from the stations) ------------------------------------------
     @property
@@ -224,13 +239,21 @@ def hull_from_main_dimensions(name, lpp, beam, draught, cb, cm, cwp, lcb, kg, kx
 
 
 def hull_from_offsets(name, stations, waterlines, half_breadths, draught, kg, kxx, kyy,
-                      kzz=None, lcg=0.0, gm=None, lpp=None, rho=RHO_WATER, sources=None):
+                      kzz=None, lcg=None, gm=None, lpp=None, rho=RHO_WATER, sources=None,
+                      midship_coefficient=None, map_terms=conformal.DEFAULT_TERMS):
     """A hull from an offsets table: ``stations`` [m forward of midship, increasing],
     ``waterlines`` [m above the keel, increasing, from 0], ``half_breadths`` [m]
-    [n_stations, n_waterlines], design ``draught`` [m]. Each station becomes a Lewis
-    section of the same waterline beam, draught (design draught minus the height of its
-    lowest wetted point) and area (trapezoidal rule over the waterlines up to the
-    draught). Stations are integrated by the trapezoidal rule."""
+    [n_stations, n_waterlines], design ``draught`` [m]. Each station keeps its contour:
+    the half-breadths up to the draught, closed by a flat bottom at its lowest wetted
+    waterline, to which an N-term conformal map (``map_terms`` terms at most) is fitted
+    (:func:`optiride.hydro.conformal.fit_section_maps`; its Lewis form where no map fits
+    better); strip theory uses those maps. Waterline beam, draught (design draught minus
+    the height of the lowest wetted point) and area (trapezoidal rule over the
+    waterlines) are kept for the hydrostatics. A station wholly below the waterline (a
+    bulb ahead of the stem: beam 0) counts in the displacement but carries no strip
+    terms. Stations are integrated by the trapezoidal rule; ``lcg`` defaults to the
+    stations' LCB (level trim); ``midship_coefficient`` to the largest section's
+    area / (beam x draught)."""
     st = np.asarray(stations, float)
     wl = np.asarray(waterlines, float)
     hb = np.asarray(half_breadths, float)
@@ -247,6 +270,8 @@ def hull_from_offsets(name, stations, waterlines, half_breadths, draught, kg, kx
         raise ValueError("half_breadths: must be finite and >= 0")
     if wl[0] > 1e-9 or wl[-1] < draught:
         raise ValueError(f"waterlines: must run from 0 (keel) to at least the draught {draught}")
+    if not isinstance(map_terms, int) or isinstance(map_terms, bool) or map_terms < 1:
+        raise ValueError(f"map_terms: need an integer >= 1, got {map_terms!r}")
     zq = np.linspace(0.0, draught, 201)
     hq = np.stack([np.interp(zq, wl, row) for row in hb])
     beam = 2.0 * hq[:, -1]
@@ -257,15 +282,58 @@ def hull_from_offsets(name, stations, waterlines, half_breadths, draught, kg, kx
     t = draught - lowest
     dx = np.concatenate([[st[1] - st[0]], st[2:] - st[:-2],
                                                [st[-1] - st[-2]]]) / 2.0
-    src = {"construction": "offsets table -> Lewis sections (optiride.hydro.hull)"}
+    if not np.sum(area * dx) > 0:
+        raise ValueError("half_breadths: the stations displace no volume")
+    if lcg is None:
+        lcg = float(np.sum(area * st * dx) / np.sum(area * dx))
+    maps = _fit_station_maps(wl, hb, draught, beam, map_terms)
+    cm = (midship_coefficient if midship_coefficient is not None
+          else float(area.max() / (beam.max() * draught)))
+    src = {"construction": "offsets table -> N-term conformal-map sections "
+                           "(optiride.hydro.hull, optiride.hydro.conformal)"}
     src.update(sources or {})
     return Hull(name=name, x=st, dx=dx, beam=beam, draught=t, area=area,
                 lpp=float(lpp if lpp is not None else st[-1] - st[0]), kg=float(kg),
                 lcg=float(lcg), kxx=float(kxx), kyy=float(kyy),
                 kzz=float(kzz if kzz is not None else kyy), gm=gm, rho=float(rho),
-                midship_coefficient=float(area.max() / (beam.max() * draught)),
-                sources=src, approximations=("offsets reduced to Lewis sections (beam, "
-                                             "draught, area of each station)",))
+                midship_coefficient=float(cm), sources=src, section_maps=maps,
+                approximations=("sections are conformal maps fitted to the offsets "
+                                f"(up to {map_terms} terms; the Lewis form where no map "
+                                "fits better); a bulb ahead of the stem (no waterline) "
+                                "is displacement only, without strip terms",))
+
+
+def _fit_station_maps(waterlines, half_breadths, draught, beam, n_terms):
+    """[n_stations, 1 + n_terms] maps (M [m], a_1..) of the stations with a waterline
+    beam (zeros elsewhere), fitted to their contours scaled to unit half-beam (so a
+    model-scale copy of a table reuses the full-scale fit, :func:`_fit_unit_contours`)."""
+    maps = np.zeros((beam.size, 1 + n_terms))
+    idx, unit, half = [], [], []
+    for i in range(beam.size):
+        if beam[i] <= 1e-9:
+            continue
+        c = conformal.section_contour(waterlines, half_breadths[i], draught)
+        if c is None:
+            continue
+        b = c[0][0]
+        idx.append(i)
+        half.append(b)
+        unit.append((tuple(np.round(c[0] / b, 10)), tuple(np.round(c[1] / b, 10))))
+    if idx:
+        scale, coeffs = _fit_unit_contours(tuple(unit), n_terms)
+        maps[idx, 0] = np.asarray(scale) * np.asarray(half)
+        maps[idx, 1:] = coeffs
+    return maps
+
+
+@functools.lru_cache(maxsize=16)
+def _fit_unit_contours(unit_contours, n_terms):
+    """Memoised :func:`optiride.hydro.conformal.fit_section_maps` of unit-half-beam
+    contours (a pure function of its arguments: the fit of a built-in table is done once
+    per process)."""
+    scale, coeffs, _, _ = conformal.fit_section_maps(
+        [(np.array(x), np.array(y)) for x, y in unit_contours], n_terms)
+    return scale, coeffs
 
 
 def hull_from_sections(name, stations, beam, draught, area, kg, kxx, kyy, kzz=None,
@@ -327,7 +395,8 @@ def _num(table, key, where, required=True, default=None):
 def hull_from_dict(data, origin="<dict>"):
     """Build a hull from a parsed vessel file (see optiride/data/hulls/kcs.toml).
     ``[hull] kind`` is ``main_dimensions`` (the generator), ``offsets`` (stations x
-    waterlines half-breadths) or ``sections`` (per station: beam, draught, area; optional
+    waterlines half-breadths, with the same optional ``midship`` and ``scale``, and
+    ``map_terms`` the most conformal-map terms fitted) or ``sections`` (per station: beam, draught, area; optional
     ``midship`` [m] the stations' origin is moved to, and ``scale`` [-] that divides the
     table's lengths and, squared, its areas: a model from a full-scale table)."""
     if not isinstance(data, dict):
@@ -362,11 +431,23 @@ def hull_from_dict(data, origin="<dict>"):
         for key in ("stations", "waterlines", "half_breadths"):
             if key not in h:
                 raise ValueError(f"hull.{key}: missing")
-        draught = _num(h, "draught", "hull")
-        return hull_from_offsets(name, h["stations"], h["waterlines"], h["half_breadths"],
-                                 draught, lcg=_num(m, "lcg", "mass", False, 0.0),
+        scale = _num(h, "scale", "hull", False, 1.0)
+        if scale <= 0:
+            raise ValueError(f"hull.scale: must be > 0, got {scale}")
+        draught = _num(h, "draught", "hull") / scale
+        terms = h.get("map_terms", conformal.DEFAULT_TERMS)
+        try:
+            hb = np.asarray(h["half_breadths"], float) / scale
+        except ValueError:
+            raise ValueError("hull.half_breadths: must be a table of numbers "
+                             "[stations][waterlines]") from None
+        st = np.asarray(h["stations"], float) / scale
+        return hull_from_offsets(name, st - _num(h, "midship", "hull", False, 0.0) / scale,
+                                 np.asarray(h["waterlines"], float) / scale, hb,
+                                 draught, lcg=_num(m, "lcg", "mass", False),
                                  lpp=_num(h, "lpp", "hull", False), rho=rho,
-                                 sources=sources, **mass)
+                                 midship_coefficient=_num(h, "cm", "hull", False),
+                                 map_terms=terms, sources=sources, **mass)
     if kind == "sections":
         for key in ("stations", "beam", "draught", "area"):
             if key not in h:

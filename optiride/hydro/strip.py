@@ -34,7 +34,7 @@ import numpy as np
 
 from optiride.constants import G
 from optiride.hydro import rolldamping
-from optiride.hydro.sections import solve_lewis_sections
+from optiride.hydro.sections import solve_lewis_sections, solve_mapped_sections
 
 DOFS = ("sway", "heave", "roll", "pitch", "yaw")
 DOF_UNITS = {"sway": "m", "heave": "m", "roll": "rad", "pitch": "rad", "yaw": "rad"}
@@ -96,7 +96,10 @@ def check_speed_heading(speed, headings):
 
 
 def _active(hull):
-    return (hull.beam > 1e-6 * hull.lpp) & (hull.draught > 1e-6 * hull.lpp)
+    act = (hull.beam > 1e-6 * hull.lpp) & (hull.draught > 1e-6 * hull.lpp)
+    if hull.section_maps is not None:
+        act &= hull.section_maps[:, 0] > 0
+    return act
 
 
 def mass_matrix(hull):
@@ -119,8 +122,13 @@ def stiffness_matrix(hull):
 
 
 def _sections(hull, w):
-    """Section solution at the positive frequencies w [n] for the active stations."""
+    """Section solution at the positive frequencies w [n] for the active stations: the
+    hull's conformal maps where it carries them (a hull from offsets), else Lewis forms
+    of each station's beam, draught and area."""
     act = _active(hull)
+    if hull.section_maps is not None:
+        maps = hull.section_maps[act]
+        return act, solve_mapped_sections(maps[:, 0], maps[:, 1:], w, rho=hull.rho)
     sig = hull.area[act] / (hull.beam[act] * hull.draught[act])
     return act, solve_lewis_sections(hull.beam[act], hull.draught[act], sig, w, rho=hull.rho)
 
@@ -321,7 +329,8 @@ def raos(hull, speed, headings, omega, roll_amplitude=DEFAULT_ROLL_AMPLITUDE,
     for idx in ((1, 3), (0, 2, 4) if yaw_free else (0, 2)):
         X[:, idx] = np.linalg.solve(Z[:, idx][:, :, idx], F[:, idx][..., None])[..., 0]
     shape = (headings.size, omega.size)
-    approx = ("strip theory (STF 1970) on Lewis sections: no end (transom) terms, no "
+    kind = "conformal-map" if hull.section_maps is not None else "Lewis"
+    approx = (f"strip theory (STF 1970) on {kind} sections: no end (transom) terms, no "
               "surge, deep water; roll damping linearised at "
               f"{np.rad2deg(roll_amplitude):.1f} deg (Ikeda, simplified)",) + (
                   () if yaw_free else ("course held: yaw fixed in the sway-roll solution",))
