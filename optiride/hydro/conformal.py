@@ -28,9 +28,9 @@ from optiride.hydro.sections import lewis_coefficients
 
 #: Largest |zeta|^2 of a zero of dz/dzeta accepted (as for the Lewis forms: 0.98).
 UNIVALENT_R = 0.98
-#: Terms of the map fitted to an offsets section by default (a1 .. a19). Fewer are used
+#: Terms of the map fitted to an offsets section by default (a1 .. a23). Fewer are used
 #: where the fit with this many folds over (see :func:`fit_section_map`).
-DEFAULT_TERMS = 10
+DEFAULT_TERMS = 12
 #: Points the section contour is resampled to for the fit, and fitting iterations.
 N_FIT_POINTS = 64
 N_ITERATIONS = 20
@@ -194,7 +194,7 @@ def _rms_of_map(scale, a, xs, ys):
     return float(np.sqrt(np.mean(d.min(axis=1))))
 
 
-def fit_section_maps(contours, n_terms=DEFAULT_TERMS):
+def fit_section_maps(contours, n_terms=DEFAULT_TERMS, lewis_fallback=True):
     """Fit N-term maps to section contours (a list of (x [m] half-breadths, y [m]
     depths) polylines from the waterline point (B/2, 0) to the keel point (0, T), as from
     :func:`section_contour`).
@@ -209,7 +209,7 @@ def fit_section_maps(contours, n_terms=DEFAULT_TERMS):
     the section's Lewis form (its beam, draught and area, :func:`lewis_coefficients`:
     always one-to-one) the one with the smallest rms distance of the points from its
     contour is kept (the Lewis form wins for sections no map fits better, such as a
-    thin skeg under a wide counter).
+    thin skeg under a wide counter; ``lewis_fallback=False`` leaves it out).
 
     Returns scale M [S] (m), coefficients [S, N] (a_1 .. a_{2N-1}, zero beyond the
     terms kept), rms [S] (m) and terms [S] (the number kept)."""
@@ -237,7 +237,8 @@ def fit_section_maps(contours, n_terms=DEFAULT_TERMS):
         lm, l1, l3, _ = lewis_coefficients(beam, draught, area / (beam * draught))
         best[0][i] = float(lm)
         best[1][i, :2] = (float(l1), float(l3)) if n_terms >= 2 else (float(l1),)
-        best[2][i] = _rms_of_map(float(lm), [float(l1), float(l3)], xs[i], ys[i])
+        best[2][i] = (_rms_of_map(float(lm), [float(l1), float(l3)], xs[i], ys[i])
+                      if lewis_fallback else np.inf)
     for r in RIDGES:
         for n in range(1, n_terms + 1):
             ridge = np.where(np.arange(n_terms) < n, r, 1e12)
@@ -246,6 +247,8 @@ def fit_section_maps(contours, n_terms=DEFAULT_TERMS):
             for i in range(ns):
                 if scale[i] > 0 and rms[i] < best[2][i] and is_univalent(a[i, :n]):
                     best[0][i], best[1][i], best[2][i], best[3][i] = scale[i], a[i], rms[i], n
+    if np.any(~np.isfinite(best[2])):
+        raise ValueError("section contour: no one-to-one conformal map fits it")
     return best
 
 
