@@ -6,7 +6,8 @@ heading.
     optiride seakeeping rao --vessel V --speed-ms U --heading-deg H
         --lambda-over-l 0.65,0.85,1.15 [--json]
 
-V is a built-in hull (ferry110, kcs, kcs-lines, kcs-t2015-model, kcs-t2015-model-lines,
+V is a built-in hull (ferry110, kcs, kcs-lines, kcs-offsets, kcs-t2015-model,
+kcs-t2015-model-lines, kcs-t2015-model-offsets,
 series60-50m) or a vessel file.
 Headings: 180 deg = head seas, 90 deg = beam seas from starboard, 0 = following.
 Bad input raises ValueError naming the option; optiride.cli turns it into one line.
