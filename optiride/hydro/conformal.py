@@ -174,12 +174,13 @@ def _fit_batch(xs, ys, frac, m, ridge):
         theta = np.maximum.accumulate(theta, axis=-1)
         theta[..., 0], theta[..., -1] = 0.0, 0.5 * np.pi
     scale, a = _lsq(theta, xs, ys, m, weight, ridge)
-    gx, gy = map_contour_batch(scale, a, theta, m)
+    gx, gy = _map_contour_batch(scale, a, theta, m)
     rms = np.sqrt(np.mean((gx - xs) ** 2 + (gy - ys) ** 2, axis=-1))
     return scale, a, rms
 
 
-def map_contour_batch(scale, a, theta, m):
+def _map_contour_batch(scale, a, theta, m):
+    """:func:`map_contour` batched: scale [B], a [B, N], theta [B, P] -> x, y [B, P]."""
     tm = theta[..., None] * m
     x = scale[..., None] * (np.cos(theta) + np.einsum("...pn,...n->...p", np.cos(tm), a))
     y = scale[..., None] * (np.sin(theta) - np.einsum("...pn,...n->...p", np.sin(tm), a))
