@@ -136,16 +136,16 @@ def test_kcs_offsets_reproduce_the_published_particulars():
 def test_kcs_offsets_against_tokyo_2015():
     # the README table: on the offsets (conformal-map sections) pitch is closer to the
     # measurement than the closed form at lambda/L 0.85-1.95, heave at 0.65 and 1.15;
-    # not at heave 0.85 / 1.37 / 1.95 and pitch 0.65 (misses of 0.006, 0.035, 0.010 and
-    # 0.001 against the closed form's errors)
+    # not at heave 0.85 / 1.37 / 1.95 and pitch 0.65 (misses of 0.005, 0.050, 0.015 and
+    # 0.002 against the closed form's errors)
     from test_hydro_strip import T2015_HEAVE, T2015_PITCH, tokyo_case
     sh, sp, ch, cp = tokyo_case("kcs-t2015-model-offsets")
     eh, ep = np.abs(sh - T2015_HEAVE), np.abs(sp - T2015_PITCH)
     fh, fp = np.abs(ch - T2015_HEAVE), np.abs(cp - T2015_PITCH)
     assert np.all(ep[1:] < fp[1:]) and np.all(eh[[0, 2]] < fh[[0, 2]])
     assert np.all(eh[[1, 3, 4]] > fh[[1, 3, 4]]) and ep[0] > fp[0]
-    assert np.all(eh < fh + 0.04) and np.all(ep < fp + 0.002)
-    # mean errors: heave 0.134 against 0.251, pitch 0.042 against 0.104
+    assert np.all(eh < fh + 0.06) and np.all(ep < fp + 0.003)
+    # mean errors: heave 0.141 against 0.251, pitch 0.039 against 0.104
     assert eh.mean() < 0.6 * fh.mean() and ep.mean() < 0.5 * fp.mean()
 
 
@@ -163,3 +163,41 @@ def test_offsets_bad_input_names_the_field():
         hull_from_dict({**base, "hull": {**base["hull"], "scale": 0.0}})
     with pytest.raises(ValueError, match="half_breadths"):
         hull_from_dict({**base, "hull": {**base["hull"], "half_breadths": [[1.0, -1.0, 1.0]] * 3}})
+
+
+def test_submerged_station_is_a_small_submerged_body(monkeypatch):
+    # A box barge (20 x 4 x 1 m) with a submerged square (0.4 x 0.4 m, centroid 0.5 m
+    # deep) on one extra station ahead of it. In long head waves at zero speed that
+    # station adds the heave force (rho A + a33) times the incident vertical
+    # acceleration, -2 rho A omega^2 e^(-k d) (G.I. Taylor's long-wave force on a small
+    # body, a33 = rho A for a deeply submerged body of area A; Korotkin 2009 s. 5), and
+    # the heave added mass rho A dx; with the station left out (displacement only) the
+    # rest is unchanged
+    from optiride.hydro import strip
+    from optiride.hydro.hull import hull_from_offsets
+    st = np.array([-10.0, -5.0, 0.0, 5.0, 10.0, 11.0])
+    wl = np.array([0.0, 0.2, 0.3, 0.7, 0.8, 1.0])
+    hb = np.tile(np.full(6, 2.0), (6, 1))
+    hb[-1] = [0.0, 0.0, 0.2, 0.2, 0.0, 0.0]
+    hull = hull_from_offsets("barge+bulb", st, wl, hb, 1.0, kg=1.0, kxx=1.6, kyy=5.0)
+    assert strip._submerged(hull).tolist() == [False] * 5 + [True]
+    A, d, x, dx = hull.area[-1], hull.centroid_depth[-1], hull.x_cg[-1], hull.dx[-1]
+    assert A == pytest.approx(0.4 * 0.5, rel=1e-6)       # linear between waterlines
+    assert d == pytest.approx(0.5, abs=1e-6)
+    om = 0.3
+    k = om**2 / G
+    f_b = strip.raos(hull, 0.0, [np.pi], [om]).force[0, 0, 1]
+    s_b = strip.raos(hull, 0.0, [np.pi / 2], [om]).force[0, 0, 0]
+    a_b = strip.coefficients(hull, [om], 0.0).added_mass[0, 1, 1]
+    monkeypatch.setattr(strip, "_submerged", lambda h: np.zeros(h.x.size, bool))
+    f_0 = strip.raos(hull, 0.0, [np.pi], [om]).force[0, 0, 1]
+    s_0 = strip.raos(hull, 0.0, [np.pi / 2], [om]).force[0, 0, 0]
+    a_0 = strip.coefficients(hull, [om], 0.0).added_mass[0, 1, 1]
+    # the strip's phase exp(-i a x), a = k cos(pi), integrated over its width dx
+    phase = np.exp(1j * k * x) * np.sinc(k * dx / 2 / np.pi) * dx
+    assert f_b - f_0 == pytest.approx(-2.0 * RHO * A * om**2 * np.exp(-k * d) * phase,
+                                      rel=1e-9)
+    assert a_b - a_0 == pytest.approx(RHO * A * dx, rel=1e-9)
+    # beam seas: sway, with the incident horizontal acceleration -i sin(beta) times the
+    # vertical one (the incident normal velocity (n3 - i sin(beta) n2) w of strip.py)
+    assert s_b - s_0 == pytest.approx(2j * RHO * A * om**2 * np.exp(-k * d) * dx, rel=1e-9)

@@ -52,7 +52,9 @@ class Hull:
     (optional): each station's N-term conformal map, M [m] then a_1, a_3, ... [-]
     (:mod:`optiride.hydro.conformal`; M = 0 where a station has no wetted contour); when
     given, strip theory uses these sections instead of Lewis forms of beam, draught and
-    area.
+    area. ``centroid_depth`` [n_stations] (optional, m): each section's area centroid
+    below the waterline (a hull from offsets), used for KB, the Froude-Krylov pitch
+    moment's (z - zG) part and the submerged stations ahead of the stem.
     """
 
     name: str
@@ -73,6 +75,7 @@ class Hull:
     sources: dict = field(default_factory=dict)
     approximations: tuple = ()
     section_maps: np.ndarray | None = None
+    centroid_depth: np.ndarray | None = None
 
     def __post_init__(self):
         for name in ("x", "dx", "beam", "draught", "area"):
@@ -108,6 +111,11 @@ class Hull:
             if not np.all(np.isfinite(maps)) or np.any(maps[:, 0] < 0):
                 raise ValueError("section_maps: must be finite with scales M >= 0")
             object.__setattr__(self, "section_maps", maps)
+        if self.centroid_depth is not None:
+            cd = np.asarray(self.centroid_depth, float)
+            if cd.shape != (n,) or not np.all(np.isfinite(cd)) or np.any(cd < 0):
+                raise ValueError(f"centroid_depth: need {n} finite depths >= 0 m")
+            object.__setattr__(self, "centroid_depth", cd)
 
     # --- hydrostatics (from the stations) ------------------------------------------
     @property
@@ -145,9 +153,13 @@ class Hull:
 
     @property
     def kb(self):
-        """Centre of buoyancy above the keel [m]: each section's centroid by Morrish's
-        estimate applied to the section, KB_s = T_s (5/6 - sigma_s/3) (exact for a
+        """Centre of buoyancy above the keel [m]: each section's centroid (the offsets'
+        own where the hull has them, ``centroid_depth`` below the waterline at the
+        draught T; else Morrish's estimate KB_s = T_s (5/6 - sigma_s/3), exact for a
         rectangle and a triangle), volume-weighted."""
+        if self.centroid_depth is not None:
+            return float(self.draught_mean - np.sum(self.centroid_depth * self.area * self.dx)
+                         / self.volume)
         sig = np.where(self.beam * self.draught > 0,
                        self.area / np.maximum(self.beam * self.draught, 1e-12), 0.0)
         kb_s = self.draught * (5.0 / 6.0 - sig / 3.0)
@@ -243,15 +255,16 @@ def hull_from_offsets(name, stations, waterlines, half_breadths, draught, kg, kx
                       midship_coefficient=None, map_terms=conformal.DEFAULT_TERMS):
     """A hull from an offsets table: ``stations`` [m forward of midship, increasing],
     ``waterlines`` [m above the keel, increasing, from 0], ``half_breadths`` [m]
-    [n_stations, n_waterlines], design ``draught`` [m]. Each station keeps its contour:
-    the half-breadths up to the draught, closed by a flat bottom at its lowest wetted
-    waterline, to which an N-term conformal map (``map_terms`` terms at most) is fitted
+    [n_stations, n_waterlines], design ``draught`` [m]. Each station keeps its contour
+    (the half-breadths up to the draught, :func:`optiride.hydro.conformal.section_contour`),
+    to which an N-term conformal map (``map_terms`` terms at most) is fitted
     (:func:`optiride.hydro.conformal.fit_section_maps`; its Lewis form where no map fits
     better); strip theory uses those maps. Waterline beam, draught (design draught minus
-    the height of the lowest wetted point) and area (trapezoidal rule over the
-    waterlines) are kept for the hydrostatics. A station wholly below the waterline (a
-    bulb ahead of the stem: beam 0) counts in the displacement but carries no strip
-    terms. Stations are integrated by the trapezoidal rule; ``lcg`` defaults to the
+    the height of the lowest wetted point), area (trapezoidal rule over the waterlines)
+    and area centroid are kept for the hydrostatics. A station wholly below
+    the waterline (a bulb ahead of the stem: beam 0) counts in the displacement and
+    carries the forces of a small submerged body (:mod:`optiride.hydro.strip`).
+    Stations are integrated by the trapezoidal rule; ``lcg`` defaults to the
     stations' LCB (level trim); ``midship_coefficient`` to the largest section's
     area / (beam x draught)."""
     st = np.asarray(stations, float)
@@ -287,6 +300,12 @@ def hull_from_offsets(name, stations, waterlines, half_breadths, draught, kg, kx
     if lcg is None:
         lcg = float(np.sum(area * st * dx) / np.sum(area * dx))
     maps = _fit_station_maps(wl, hb, draught, beam, map_terms)
+    half_area = np.trapezoid(hq, zq, axis=1) if hasattr(np, "trapezoid") \
+        else np.trapz(hq, zq, axis=1)
+    moment = np.trapezoid(hq * zq, zq, axis=1) if hasattr(np, "trapezoid") \
+        else np.trapz(hq * zq, zq, axis=1)
+    depth = np.where(half_area > 0, draught - moment / np.where(half_area > 0, half_area, 1.0),
+                     0.0)
     cm = (midship_coefficient if midship_coefficient is not None
           else float(area.max() / (beam.max() * draught)))
     src = {"construction": "offsets table -> N-term conformal-map sections "
@@ -297,10 +316,12 @@ def hull_from_offsets(name, stations, waterlines, half_breadths, draught, kg, kx
                 lcg=float(lcg), kxx=float(kxx), kyy=float(kyy),
                 kzz=float(kzz if kzz is not None else kyy), gm=gm, rho=float(rho),
                 midship_coefficient=float(cm), sources=src, section_maps=maps,
+                centroid_depth=depth,
                 approximations=("sections are conformal maps fitted to the offsets "
                                 f"(up to {map_terms} terms; the Lewis form where no map "
                                 "fits better); a bulb ahead of the stem (no waterline) "
-                                "is displacement only, without strip terms",))
+                                "as small submerged bodies: Froude-Krylov and long-wave "
+                                "diffraction with a22 = a33 = rho A, no wave damping",))
 
 
 def _fit_station_maps(waterlines, half_breadths, draught, beam, n_terms):

@@ -22,7 +22,9 @@ from the waterline. Exciting forces: Froude-Krylov (incident pressure on every s
 contour) plus diffraction in STF's form, f_j^D = rho omega omega_e int psi_j (n3 - i
 sin(beta) n2) e^(kz - i k y sin(beta)) dl per unit amplitude, psi_j the 2-D radiation
 potential per unit velocity at omega_e; pitch and yaw add STF's -/+ U/(i omega_e)
-int f^D dx. Viscous roll damping by
+int f^D dx. Stations wholly below the waterline (a bulb ahead of the stem) of a hull that
+knows their centroids (from offsets) are small submerged bodies: added mass rho A,
+Froude-Krylov and long-wave diffraction (:func:`_submerged_added_mass`, :func:`_excitation`). Viscous roll damping by
 :mod:`optiride.hydro.rolldamping`. Units: SI (kg, N, m, s, rad).
 """
 
@@ -100,6 +102,57 @@ def _active(hull):
     if hull.section_maps is not None:
         act &= hull.section_maps[:, 0] > 0
     return act
+
+
+def _submerged(hull):
+    """Stations wholly below the waterline (a bulb ahead of the stem: no waterline beam,
+    area > 0) whose centroid depth the hull knows (a hull from offsets); others are
+    displacement only."""
+    if hull.centroid_depth is None:
+        return np.zeros(hull.x.size, bool)
+    return (~_active(hull)) & (hull.area > 0) & (hull.centroid_depth > 0)
+
+
+def _submerged_added_mass(hull, sub, n):
+    """Added mass [S_sub, n, 3, 3] (sway, heave, roll about the waterline point) of the
+    submerged stations: each taken as a deeply submerged circle of its area, a22 = a33 =
+    rho A (Lamb; Korotkin 2009 s. 5), frequency-independent and without damping (the
+    waves of a heaving submerged body, amplitude ratio about 2 K^2 A e^(-K d), are under
+    5 % of a surface strip's K B here and their energy is left out); roll about the waterline point through its
+    centroid depth d: a24 = d a22, a44 = d^2 a22."""
+    A_s, d = hull.area[sub], hull.centroid_depth[sub]
+    a = np.zeros((A_s.size, n, 3, 3))
+    m = hull.rho * A_s[:, None]
+    a[..., 0, 0] = m
+    a[..., 1, 1] = m
+    a[..., 0, 2] = a[..., 2, 0] = d[:, None] * m
+    a[..., 2, 2] = d[:, None] ** 2 * m
+    return a
+
+
+def _cog_shift(a, zg):
+    """Section coefficients [..., 3, 3] with roll about a point zg [m] above the
+    waterline instead of the waterline point (as :func:`_to_cog`)."""
+    a = a.copy()
+    a[..., 2, 2] = a[..., 2, 2] + 2 * zg * a[..., 0, 2] + zg**2 * a[..., 0, 0]
+    a[..., 0, 2] = a[..., 0, 2] + zg * a[..., 0, 0]
+    a[..., 2, 0] = a[..., 0, 2]
+    return a
+
+
+def _with_submerged(hull, act, a2, b2, zg):
+    """Station mask and section coefficients with the submerged stations appended in
+    station order (for :func:`_integrate`)."""
+    sub = _submerged(hull)
+    if not sub.any():
+        return act, a2, b2
+    n = a2.shape[1]
+    both = act | sub
+    af = np.zeros((hull.x.size, n, 3, 3))
+    bf = np.zeros_like(af)
+    af[act], bf[act] = a2, b2
+    af[sub] = _cog_shift(_submerged_added_mass(hull, sub, n), zg)
+    return both, af[both], bf[both]
 
 
 def mass_matrix(hull):
@@ -216,7 +269,7 @@ def coefficients(hull, omega_e, speed, roll_amplitude=DEFAULT_ROLL_AMPLITUDE):
         act, sol = _sections(hull, w[sl])
         a2, b2, _, _ = _to_cog(sol, zg)
         ws = np.maximum(w[sl], SPEED_TERM_FLOOR * np.sqrt(G / hull.lpp))
-        A[sl], B[sl] = _integrate(hull, act, a2, b2, ws, speed)
+        A[sl], B[sl] = _integrate(hull, *_with_submerged(hull, act, a2, b2, zg), ws, speed)
     B[:, 2, 2] += _roll_viscous(hull, w, speed, roll_amplitude, B[:, 2, 2])
     return Coefficients(w, A, B, mass_matrix(hull), stiffness_matrix(hull))
 
@@ -226,8 +279,6 @@ def _excitation(hull, act, sol_pot, normal, sol, k, beta, s, w_sec, w, speed):
     headings beta [n], signs s = sign(omega_e) [n], the positive encounter frequencies
     w_sec at which the sections were solved and w (floored) of STF's speed terms."""
     rg = hull.rho * G
-    x = hull.x_cg[act][:, None]                      # [S, 1]
-    dx = hull.dx[act][:, None]
     y = sol.x[:, None, :]                            # [S, 1, P] (to port)
     z = sol.y_up[:, None, :]
     dl = sol.weight[:, None, :]
@@ -249,6 +300,39 @@ def _excitation(hull, act, sol_pot, normal, sol, k, beta, s, w_sec, w, speed):
     omega0 = np.sqrt(G * k)
     pref = hull.rho * omega0 * s * w_sec
     fd = pref[None, :, None] * np.matmul(g_in[:, :, None, :], sol_pot)[:, :, 0, :]
+    zg = hull.kg - hull.draught_mean
+    x, dx = hull.x_cg[act][:, None], hull.dx[act][:, None]
+    A_s, b_s = hull.area[act][:, None], hull.beam[act][:, None]
+    if hull.centroid_depth is not None:       # the offsets' own centroids
+        zc = -hull.centroid_depth[act][:, None]
+    else:                                     # Morrish, as in Hull.kb
+        T_s = hull.draught[act][:, None]
+        zc = -T_s * (1.0 / 6.0 + A_s / (b_s * T_s) / 3.0)
+    sub = _submerged(hull)
+    if sub.any():
+        # Stations wholly below the waterline (a bulb ahead of the stem), each a small
+        # submerged body of area A at its centroid depth d: Froude-Krylov by the
+        # divergence theorem, -rho g int grad(e^(kz - i k y sin)) dA = rho g A (i k sin,
+        # -k) e^(-k d) (sway, heave), and diffraction in the long-wave form a_jj times
+        # the incident acceleration felt at the encounter frequency, -omega omega_e
+        # e^(-k d) (heave) and -i sin(beta) times that (sway), a22 = a33 = rho A
+        # (:func:`_submerged_added_mass`); roll about G through the lever d + zG.
+        d, A_b = hull.centroid_depth[sub][:, None], hull.area[sub][:, None]
+        e = np.exp(-k[None, :] * d)
+        ky = (s * k * np.sin(beta))[None, :]
+        acc = -(omega0 * s * w_sec)[None, :] * e
+        fk_b = np.stack([1j * ky * rg * A_b * e, -k[None, :] * rg * A_b * e], axis=-1)
+        fd_b = np.stack([-1j * np.sin(beta)[None, :] * s[None, :] * hull.rho * A_b * acc,
+                         hull.rho * A_b * acc], axis=-1)
+        lever = (d + zg)[..., None]
+        fk_b = np.concatenate([fk_b, lever * fk_b[..., :1]], axis=-1)
+        fd_b = np.concatenate([fd_b, lever * fd_b[..., :1]], axis=-1)
+        fk, fd = np.concatenate([fk, fk_b]), np.concatenate([fd, fd_b])
+        x = np.concatenate([x, hull.x_cg[sub][:, None]])
+        dx = np.concatenate([dx, hull.dx[sub][:, None]])
+        A_s = np.concatenate([A_s, A_b])
+        b_s = np.concatenate([b_s, np.zeros_like(A_b)])
+        zc = np.concatenate([zc, -d])
     # Along the ship each station stands for a strip of width dx over which the section
     # is constant; the wave's phase exp(-i a x), a = k cos(beta), is integrated exactly
     # over the strip (a sum of point values aliases once the encountered wavelength
@@ -275,15 +359,10 @@ def _excitation(hull, act, sol_pot, normal, sol, k, beta, s, w_sec, w, speed):
     ui = speed / (1j * w)
     # The Froude-Krylov pitch moment's (z - zG) n1 part, which slender-body strip theory
     # drops, by the divergence theorem: -int p (z - zG) n1 dS = i a int (z - zG) p dV,
-    # each section's area taken at its centroid depth z_c = -T_s (1/6 + sigma/3)
-    # (Morrish, as in Hull.kb) and spread over its beam (sinc). It carries the
-    # rho g V (KB - KG) of C55, so that pitch follows the slope of long waves.
-    T_s = hull.draught[act][:, None]
-    A_s = hull.area[act][:, None]
-    sig = A_s / (hull.beam[act][:, None] * T_s)
-    zc = -T_s * (1.0 / 6.0 + sig / 3.0)
-    zg = hull.kg - hull.draught_mean
-    bt = 0.5 * hull.beam[act][:, None] * (s * k * np.sin(beta))[None, :]
+    # each section's area taken at its centroid depth z_c (the offsets' own, else
+    # Morrish's -T_s (1/6 + sigma/3), as in Hull.kb) and spread over its beam (sinc). It
+    # carries the rho g V (KB - KG) of C55, so that pitch follows the slope of long waves.
+    bt = 0.5 * b_s * (s * k * np.sin(beta))[None, :]
     fk5 = 1j * a * rg * A_s * (zc - zg) * np.exp(k[None, :] * zc) * np.sinc(bt / np.pi)
     F[:, 3] = (sum_x(fk5) - sum_x(fk[..., 1], 1) - sum_x(fd[..., 1], 1)
                - ui * sum_x(fd[..., 1]))
@@ -319,7 +398,8 @@ def raos(hull, speed, headings, omega, roll_amplitude=DEFAULT_ROLL_AMPLITUDE,
         sl = slice(lo, lo + CHUNK)
         act, sol = _sections(hull, w[sl])
         a2, b2, pot, nrm = _to_cog(sol, zg)
-        A[sl], B[sl] = _integrate(hull, act, a2, b2, ws[sl], speed)
+        A[sl], B[sl] = _integrate(hull, *_with_submerged(hull, act, a2, b2, zg), ws[sl],
+                                  speed)
         F[sl] = _excitation(hull, act, pot, nrm, sol, k[sl], beta[sl], s[sl], w[sl], ws[sl],
                             speed)
     B[:, 2, 2] += _roll_viscous(hull, w, speed, roll_amplitude, B[:, 2, 2])
