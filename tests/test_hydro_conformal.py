@@ -162,7 +162,8 @@ def test_offsets_bad_input_names_the_field():
     with pytest.raises(ValueError, match="hull.scale"):
         hull_from_dict({**base, "hull": {**base["hull"], "scale": 0.0}})
     with pytest.raises(ValueError, match="half_breadths"):
-        hull_from_dict({**base, "hull": {**base["hull"], "half_breadths": [[1.0, -1.0, 1.0]] * 3}})
+        hull_from_dict({**base, "hull": {**base["hull"],
+                                         "half_breadths": [[1.0, -1.0, 1.0]] * 3}})
 
 
 def test_submerged_station_is_a_small_submerged_body(monkeypatch):

@@ -81,7 +81,8 @@ def section_contour(waterlines, half_breadths, draught):
     keel]. ``waterlines`` [m above the keel, increasing], ``half_breadths`` [m] at them.
     Between waterlines the contour is straight (so it reaches the centreline at the
     last dry waterline below the lowest wetted one); a section wet down to the lowest
-    waterline closes there with a flat bottom to the centreline. Returns (x, y) or None for a station with nothing below the waterline."""
+    waterline closes there with a flat bottom to the centreline. Returns (x, y), or None
+    for a station with nothing below the waterline."""
     wl = np.asarray(waterlines, float)
     hb = np.asarray(half_breadths, float)
     keep = wl <= draught + 1e-9
@@ -237,17 +238,21 @@ def fit_section_maps(contours, n_terms=DEFAULT_TERMS, lewis_fallback=True):
         area = 2.0 * abs(_polyline_area(x, y))
         lm, l1, l3, _ = lewis_coefficients(beam, draught, area / (beam * draught))
         best[0][i] = float(lm)
-        best[1][i, :2] = (float(l1), float(l3)) if n_terms >= 2 else (float(l1),)
-        best[2][i] = (_rms_of_map(float(lm), [float(l1), float(l3)], xs[i], ys[i])
-                      if lewis_fallback else np.inf)
+        if lewis_fallback and n_terms >= 2:
+            best[1][i, :2] = (float(l1), float(l3))
+            best[2][i] = _rms_of_map(float(lm), [float(l1), float(l3)], xs[i], ys[i])
+        else:
+            best[2][i] = np.inf
     for r in RIDGES:
         for n in range(1, n_terms + 1):
             ridge = np.where(np.arange(n_terms) < n, r, 1e12)
-            scale, a, rms = _fit_batch(xs, ys, frac, m, np.broadcast_to(ridge, (ns, n_terms)))
+            ridge = np.broadcast_to(ridge, (ns, n_terms))
+            scale, a, rms = _fit_batch(xs, ys, frac, m, ridge)
             a = np.where(np.arange(n_terms) < n, a, 0.0)
             for i in range(ns):
                 if scale[i] > 0 and rms[i] < best[2][i] and is_univalent(a[i, :n]):
-                    best[0][i], best[1][i], best[2][i], best[3][i] = scale[i], a[i], rms[i], n
+                    best[0][i], best[1][i] = scale[i], a[i]
+                    best[2][i], best[3][i] = rms[i], n
     if np.any(~np.isfinite(best[2])):
         raise ValueError("section contour: no one-to-one conformal map fits it")
     return best

@@ -304,8 +304,8 @@ def hull_from_offsets(name, stations, waterlines, half_breadths, draught, kg, kx
         else np.trapz(hq, zq, axis=1)
     moment = np.trapezoid(hq * zq, zq, axis=1) if hasattr(np, "trapezoid") \
         else np.trapz(hq * zq, zq, axis=1)
-    depth = np.where(half_area > 0, draught - moment / np.where(half_area > 0, half_area, 1.0),
-                     0.0)
+    safe = np.where(half_area > 0, half_area, 1.0)
+    depth = np.where(half_area > 0, draught - moment / safe, 0.0)
     cm = (midship_coefficient if midship_coefficient is not None
           else float(area.max() / (beam.max() * draught)))
     src = {"construction": "offsets table -> N-term conformal-map sections "

@@ -24,8 +24,9 @@ sin(beta) n2) e^(kz - i k y sin(beta)) dl per unit amplitude, psi_j the 2-D radi
 potential per unit velocity at omega_e; pitch and yaw add STF's -/+ U/(i omega_e)
 int f^D dx. Stations wholly below the waterline (a bulb ahead of the stem) of a hull that
 knows their centroids (from offsets) are small submerged bodies: added mass rho A,
-Froude-Krylov and long-wave diffraction (:func:`_submerged_added_mass`, :func:`_excitation`). Viscous roll damping by
-:mod:`optiride.hydro.rolldamping`. Units: SI (kg, N, m, s, rad).
+Froude-Krylov and long-wave diffraction (:func:`_submerged_added_mass`,
+:func:`_excitation`). Viscous roll damping by :mod:`optiride.hydro.rolldamping`.
+Units: SI (kg, N, m, s, rad).
 """
 
 from __future__ import annotations
@@ -118,8 +119,8 @@ def _submerged_added_mass(hull, sub, n):
     submerged stations: each taken as a deeply submerged circle of its area, a22 = a33 =
     rho A (Lamb; Korotkin 2009 s. 5), frequency-independent and without damping (the
     waves of a heaving submerged body, amplitude ratio about 2 K^2 A e^(-K d), are under
-    5 % of a surface strip's K B here and their energy is left out); roll about the waterline point through its
-    centroid depth d: a24 = d a22, a44 = d^2 a22."""
+    5 % of a surface strip's K B here and their energy is left out); roll about the
+    waterline point through its centroid depth d: a24 = d a22, a44 = d^2 a22."""
     A_s, d = hull.area[sub], hull.centroid_depth[sub]
     a = np.zeros((A_s.size, n, 3, 3))
     m = hull.rho * A_s[:, None]
