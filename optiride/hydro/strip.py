@@ -118,8 +118,9 @@ def _submerged_added_mass(hull, sub, n):
     """Added mass [S_sub, n, 3, 3] (sway, heave, roll about the waterline point) of the
     submerged stations: each taken as a deeply submerged circle of its area, a22 = a33 =
     rho A (Lamb; Korotkin 2009 s. 5), frequency-independent and without damping (the
-    waves of a heaving submerged body, amplitude ratio about 2 K^2 A e^(-K d), are under
-    5 % of a surface strip's K B here and their energy is left out); roll about the
+    waves of a heaving submerged body, amplitude ratio about 2 K^2 A e^(-K d), are about
+    5 % of a midship strip's K B for the KCS bulb at lambda/L 0.65, less in longer
+    waves, and their energy is left out); roll about the
     waterline point through its centroid depth d: a24 = d a22, a44 = d^2 a22."""
     A_s, d = hull.area[sub], hull.centroid_depth[sub]
     a = np.zeros((A_s.size, n, 3, 3))
