@@ -144,5 +144,5 @@ def loop_from_condition(layout, prepared, discrete=None):
                         head=stack(getattr(prepared, "head_at", {})), discrete=discrete)
 
 
-__all__ = ["PreparedLoop", "discrete_filter", "discretise_layout", "loop_from_condition", "modal_filter",
-           "prepare_loop"]
+__all__ = ["PreparedLoop", "discrete_filter", "discretise_layout", "loop_from_condition",
+           "modal_filter", "prepare_loop"]

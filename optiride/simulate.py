@@ -109,7 +109,8 @@ def run_stack(stack, gains, record=False, bounds=None, precision="f64"):
     width = tasks[:, 2] - tasks[:, 1]
     if tasks.size and (width.max() > kernel.CHUNK or width.min() < 0 or tasks[:, 1].min() < 0):
         raise ValueError(f"bounds: chunks must be increasing and at most {kernel.CHUNK} "
-                         f"candidates wide (the kernel's buffer), got {bounds.tolist()}")
+                         f"candidates wide (the kernel's buffer), got "
+                         f"{(tasks[:, 1:] if bounds is None else bounds).tolist()}")
     n_pad = max(n, int(tasks[:, 2].max()) if tasks.size else 0)   # whole vectors; padding rows are zeros
     padded = np.zeros((n_pad, gains.shape[1]))
     padded[:n] = gains
