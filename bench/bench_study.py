@@ -33,6 +33,9 @@ realisations) of a generation of 100 candidates in one kernel call (the tasks of
 record, on the search-mode loops; ``stacked_over_per_record`` is the ratio of their
 best times (rounds interleaved).
 
+Each command's ``phases_s``: the generations, the validation on unseen seas and the
+rest (the problem's construction and the final save with the front's diagnostics).
+
 The load average (1 min) is recorded before and after each timing, and each run's CPU
 seconds (``cpu_s``, all threads of this process): on a shared machine compare ratios,
 and re-measure absolute figures when it is quiet (load under 1 on 2 cores).
@@ -139,6 +142,13 @@ def bench(name, sustain_s=60.0):
                "generations_per_s": record["n_gen"] / wall, "population": pop,
                "lane_waste": lanes(pop)["lane_waste"], "load_average_1min_start": load0,
                "load_average_1min_end": load1}
+        # where the wall time went: the generations (run.json's elapsed_s, to the last
+        # generation), the validation on unseen seas (its own elapsed_s), and the rest
+        # (the problem's construction, the final save with the front's diagnostics)
+        gens = float(record["elapsed_s"])
+        val = float((record.get("validation") or {}).get("elapsed_s", 0.0))
+        out["phases_s"] = {"generations": gens, "validation": val,
+                           "start_and_final_save": wall - gens - val}
         if sustain_s:
             timed = [a for i, a in enumerate(argv)
                      if a != "--gens" and (i == 0 or argv[i - 1] != "--gens")]
@@ -286,6 +296,9 @@ def main(argv=None):
               f"{r['evaluations_per_s']:7.1f} evaluations/s  "
               f"{r['generations_per_s']:6.2f} generations/s  "
               f"load {r['load_average_1min_start']:.1f} -> {r['load_average_1min_end']:.1f}")
+        ph = r["phases_s"]
+        print(f"{'':8s} generations {ph['generations']:.1f} s, validation "
+              f"{ph['validation']:.1f} s, start and final save {ph['start_and_final_save']:.1f} s")
         s = r.get("sustained")
         if s:
             print(f"{'':8s} sustained {s['wall_s']:.0f} s: {s['evaluations_per_s']:7.1f} "

@@ -34,7 +34,6 @@ inside a chunk the innermost loop runs over candidates, structure-of-arrays, in 
 flat buffer with rows at compile-time offsets, so that it vectorises. Every operation
 that feeds back into the dynamics is written in the same order as in the reference, so
 that the two agree to rounding even where saturation makes the closed loop sensitive.
-The transient is stepped without the accumulators, the scored record with them.
 A layout with fewer metrics gets a kernel without their accumulators, and without a
 filter whose output no kept metric reduces (unless it records histories): the search
 mode of ``optiride.simulate.BatchSimulator.run(metrics=...)``. ``precision="f32"``
@@ -69,7 +68,7 @@ CHUNK = 64
 #: precision, accumulators in double; ``BatchSimulator(precision=...)``).
 PRECISIONS = ("f64", "f32")
 #: Part of the cache key with the generated source (bump to force a rebuild of every cached kernel).
-GENERATOR_VERSION = 3
+GENERATOR_VERSION = 4
 
 
 def _prefer_512_bit_vectors():
@@ -442,11 +441,16 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     for ai in range(len(acts)):
         bias = buf(gain_row(ai, None, "bias")) if ctrl[ai].bias else "0.0"
         w(I3 + f"{buf(R_ANG[ai])} = min(max({bias}, p_a{ai}_lo), p_a{ai}_hi)")
-    # The step loop is written twice: over the transient without the accumulators (their
-    # rows start at 0 where the scored record begins, as the buffer is zeroed), then over
-    # the scored record with them; the dynamics are the same lines in both.
-    step_start = len(lines)
+    # One step loop: writing it twice, the transient without the accumulators, saved a
+    # few per cent of the run but about doubled numba's compile time, paid on every
+    # first run of a layout.
     w(I2 + "for k in range(n_steps):")
+    w(I3 + "if k == n_tr:")
+    w(I4 + f"for r in range({R_ACC} * CHUNK, {R_G} * CHUNK):")
+    w(I4 + "    b[r] = 0.0")
+    if f32:
+        w(I4 + f"for r in range({len(accs)} * CHUNK):")
+        w(I4 + "    ba[r] = 0.0")
     for d in range(m):
         w(I3 + f"fo{d} = force_out[rec, k, {d}]")
         w(I3 + f"fm{d} = force_mid[rec, k, {d}]")
@@ -625,7 +629,6 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         qexpr[pre + "drag_power"] = f"(dr{ai} * p_a{ai}_du)"
         qexpr[pre + "area"] = size("sa", ai, "A0")
         qexpr[pre + "rate_max"] = size("srm", ai, "rm")
-    acc_start = len(lines)
     for k, (op, q) in enumerate(accs):
         if q not in qexpr:
             raise ValueError(f"metric quantity {q!r}: not a quantity of this layout")
@@ -642,7 +645,6 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
             w(J + f"{row} += abs({e})")
         else:  # maxabs
             w(J + f"{row} = max({row}, abs({e}))")
-    acc_end = len(lines)
     if record:
         w(J + "if not dead:")
         w(J + "    col = lo + j")
@@ -676,13 +678,6 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     for i in range(n):
         terms = [f"p_ad_{i}_{j} * x{j}" for j in range(n)] + [f"p_bd_{i}_{d} * u{d}" for d in range(m)]
         w(J + f"{buf(R_X, i)} = " + " + ".join(terms))
-    step = lines[step_start + 1:]
-    transient = lines[step_start + 1:acc_start] + lines[acc_end:]
-    del lines[step_start:]
-    w(I2 + "for k in range(min(n_tr, n_steps)):")
-    lines.extend(transient)
-    w(I2 + "for k in range(n_tr, n_steps):")
-    lines.extend(step)
     w(I2 + "for j in range(cw):")
     w(I3 + f"diverged_out[rec, lo + j] = {buf(R_DEAD)} > 0.5")
     w(I3 + f"for a in range({len(accs)}):")
