@@ -68,7 +68,7 @@ CHUNK = 64
 #: precision, accumulators in double; ``BatchSimulator(precision=...)``).
 PRECISIONS = ("f64", "f32")
 #: Part of the cache key with the generated source (bump to force a rebuild of every cached kernel).
-GENERATOR_VERSION = 4
+GENERATOR_VERSION = 5
 
 
 def _prefer_512_bit_vectors():
@@ -167,7 +167,7 @@ def _physics_parameters(ph):
     if ph.stall is not None:
         names += ["s1", "s2", "s4", "sa"]
     if ph.emergence is not None:
-        names.append("rd")
+        names.append("ird")
         if ph.emergence[1] > 0:
             names.append("ich")
     return names
@@ -179,7 +179,9 @@ def _physics_values(a, deg):
     incidence [rad] (the section's fit scaled by (C_La / a0)^n, since alpha_2D =
     C_L / a0 = e C_La / a0), or the seed's quadratic in degrees at the effective
     incidence; stall: s1 = alpha_s - blend, s2 = alpha_s + blend, s4 = 1 / (4 blend),
-    sa = alpha_s [rad]; emergence: rd = ramp depth [m], ich = 1 / chord [1/m]."""
+    sa = alpha_s [rad]; emergence: ird = 1 / ramp depth [1/m] (a product in the step loop,
+    where a division cost about a tenth of the grid problem's kernel time), ich = 1 /
+    chord [1/m]."""
     ph = a.physics
     v = {}
     if ph.section_fit is not None:
@@ -192,7 +194,7 @@ def _physics_values(a, deg):
         a_s, blend = ph.stall_angle, ph.stall[1]
         v.update(s1=a_s - blend, s2=a_s + blend, s4=1.0 / (4.0 * blend), sa=a_s)
     if ph.emergence is not None:
-        v["rd"] = ph.emergence[0]
+        v["ird"] = 1.0 / ph.emergence[0]
         if ph.emergence[1] > 0:
             v["ich"] = 1.0 / ph.emergence[1]
     return v
@@ -349,7 +351,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     dcol = {(ai, q): len(slots) + k for k, (ai, q) in enumerate(L.design_slots())}
     R_SZ = {}
     for (ai, q) in dcol:
-        keys = ("sa", "sg", "srd", "sich", "sdq", "sdi") if q == "area" else ("srm", "sr")
+        keys = ("sa", "sg", "sird", "sich", "sdq", "sdi") if q == "area" else ("srm", "sr")
         for key in keys:
             R_SZ[(key, ai)] = rows.take()
     n_buf = rows.n
@@ -430,7 +432,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
             w(I3 + f"{buf(R_SZ[('sa', ai)])} = {src}")
             w(I3 + f"{buf(R_SZ[('sg', ai)])} = p_a{ai}_g * ra")
             em = acts[ai].physics.emergence
-            w(I3 + f"{buf(R_SZ[('srd', ai)])} = " + (f"p_a{ai}_rd * math.sqrt(ra)" if em else "0.0"))
+            w(I3 + f"{buf(R_SZ[('sird', ai)])} = " + (f"p_a{ai}_ird / math.sqrt(ra)" if em else "0.0"))
             w(I3 + f"{buf(R_SZ[('sich', ai)])} = "
               + (f"p_a{ai}_ich / math.sqrt(ra)" if em and em[1] > 0 else "0.0"))
             w(I3 + f"{buf(R_SZ[('sdq', ai)])} = p_a{ai}_dq * ra")
@@ -511,7 +513,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         else:
             ea = f"aoa{ai}"
         if ph.emergence is not None:
-            w(J + f"ez{ai} = min(max(h{ai} / {size('srd', ai, 'rd')}, 0.0), 1.0)")
+            w(J + f"ez{ai} = min(max(h{ai} * {size('sird', ai, 'ird')}, 0.0), 1.0)")
             w(J + f"ef{ai} = ez{ai} * ez{ai} * (3.0 - 2.0 * ez{ai})")
             if ph.emergence[1] > 0:
                 w(J + f"er{ai} = h{ai} * {size('sich', ai, 'ich')}")
