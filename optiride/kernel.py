@@ -29,8 +29,10 @@ and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
 
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
 (``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all); the tasks (a chunk on a
-record) run in parallel (numba prange, each thread a contiguous block of them), and
-inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
+record) run in parallel: ``run_tasks`` gives each thread a contiguous block of them
+and calls the kernel, compiled with ``nogil``, once per block in threads of its own (the
+same schedule as numba's ``prange``, whose parallel compilation took about 2.5 times as
+long: 6.3 s against 2.5 s for the grid problem's search kernel), and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
 flat buffer with rows at compile-time offsets, so that it vectorises. Every operation
 that feeds back into the dynamics is written in the same order as in the reference, so
 that the two agree to rounding even where saturation makes the closed loop sensitive.
@@ -68,7 +70,7 @@ CHUNK = 64
 #: precision, accumulators in double; ``BatchSimulator(precision=...)``).
 PRECISIONS = ("f64", "f32")
 #: Part of the cache key with the generated source (bump to force a rebuild of every cached kernel).
-GENERATOR_VERSION = 5
+GENERATOR_VERSION = 6
 
 
 def _prefer_512_bit_vectors():
@@ -116,7 +118,7 @@ def chunk_bounds(n, threads=1, width=CHUNK):
 def task_table(n, n_records, threads=1, width=CHUNK):
     """The kernel's tasks ``[n_tasks, 3]`` (int64: record, first row, end row) for ``n``
     candidates on ``n_records`` sea records: every record's chunks (``chunk_bounds``),
-    record after record. numba gives each thread a contiguous block of tasks, so the
+    record after record. ``run_tasks`` gives each thread a contiguous block of tasks, so the
     threads share the records' chunks: for 100 candidates on 18 records (chunks of 48
     and 56 lanes) each of two threads steps 9 x 104 lanes, where one call per record
     would leave the 48-lane thread idle an eighth of the time."""
@@ -129,6 +131,51 @@ def task_table(n, n_records, threads=1, width=CHUNK):
         t[r * m:(r + 1) * m, 2] = bounds[1:]
     return t
 
+
+
+def task_blocks(n_tasks, threads):
+    """Boundaries ``[threads + 1]`` of the contiguous blocks of tasks that ``run_tasks``
+    gives its threads (``np.array_split``'s: the first ``n_tasks % threads`` blocks one
+    task longer)."""
+    threads = max(1, min(int(threads), int(n_tasks))) if n_tasks else 1
+    sizes = np.full(threads, int(n_tasks) // threads)
+    sizes[:int(n_tasks) % threads] += 1
+    return np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+
+
+def run_tasks(fn, args, tasks, threads=1):
+    """Call the kernel ``fn(*args, tasks)`` over the task table ``tasks`` [n_tasks, 3]
+    on ``threads`` threads, each a contiguous block (``task_blocks``): the first block in
+    the calling thread, the others in threads started here and joined before returning
+    (the kernel releases the GIL; its tasks write disjoint rows of the outputs, so the
+    results do not depend on the number of threads). An exception in any block is
+    raised here, after every block has finished."""
+    bounds = task_blocks(len(tasks), threads)
+    if bounds.size <= 2:
+        fn(*args, tasks)
+        return
+    import threading
+
+    errors = []
+
+    def block(lo, hi):
+        try:
+            fn(*args, tasks[lo:hi])
+        except BaseException as exc:        # noqa: BLE001 (re-raised in the caller)
+            errors.append(exc)
+
+    workers = [threading.Thread(target=block, args=(int(bounds[i]), int(bounds[i + 1])),
+                                name=f"optiride-kernel-{i}", daemon=True)
+               for i in range(1, bounds.size - 1)]
+    for t in workers:
+        t.start()
+    try:
+        fn(*args, tasks[bounds[0]:bounds[1]])
+    finally:
+        for t in workers:
+            t.join()
+    if errors:
+        raise errors[0]
 
 # -- names of parameters and history signals ----------------------------------------
 def parameter_names(layout):
@@ -387,7 +434,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     # and their metrics then moved by up to 0.2 % (fl_angle_mean_rad against the stored
     # fixture of tests/test_layout.py), so the kernel would no longer equal the plain
     # reference loop to 1e-9.
-    w("@numba.njit(parallel=True, cache=True, error_model='numpy')")
+    w("@numba.njit(nogil=True, cache=True, error_model='numpy')")
     w("def run_batch(gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out, "
       "diverged_out, hist, tasks):")
     I1, I2, I3, I4 = "    ", "        ", "            ", "                "
@@ -396,7 +443,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     # one task = one chunk of candidates on one sea record: the records' tasks share the
     # threads, so a population whose chunks do not divide evenly among the threads is
     # balanced over the records instead
-    w(I1 + "for c in numba.prange(n_tasks):")
+    w(I1 + "for c in range(n_tasks):")
     w(I2 + "rec = tasks[c, 0]")
     w(I2 + "lo = tasks[c, 1]")
     w(I2 + "cw = tasks[c, 2] - lo")
@@ -800,5 +847,6 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
     return module.run_batch
 
 
-__all__ = ["CHUNK", "PRECISIONS", "VECTOR", "chunk_bounds", "task_table", "generate_source", "get_kernel", "history_signals", "parameter_names",
-           "parameter_values"]
+__all__ = ["CHUNK", "PRECISIONS", "VECTOR", "chunk_bounds", "generate_source", "get_kernel",
+           "history_signals", "parameter_names", "parameter_values", "run_tasks", "task_blocks",
+           "task_table"]
