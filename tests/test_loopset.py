@@ -110,13 +110,13 @@ def test_run_tasks_blocks_and_errors():
     seen = []
 
     def fn(out, tasks):
-        seen.append(threading.get_ident())
+        seen.append(threading.current_thread().name)
         out[tasks[:, 0]] += 1
 
     out = np.zeros(7)
     kernel.run_tasks(fn, (out,), np.arange(21).reshape(7, 3) // 3, threads=3)
     np.testing.assert_array_equal(out, 1.0)
-    assert len(set(seen)) == 3 and threading.get_ident() in seen
+    assert len(set(seen)) == 3 and threading.current_thread().name in seen
 
     # an error in a worker's block reaches the caller, after every block has run
     def bad(out, tasks):
