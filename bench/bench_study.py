@@ -22,8 +22,7 @@ makes on this machine's cores: padded lanes (computed and thrown away: the popul
 is padded to whole vectors of 8, the chunks have run-time widths) over lanes
 (``lane_waste``), the chunk widths, and how much more the busiest thread steps than an
 even share (``thread_imbalance`` for one record, ``thread_imbalance_18_records`` for
-the grid's 18 in one call; ``optiride.kernel.run_tasks`` gives each thread a
-contiguous block of tasks, ``task_blocks``).
+the grid's 18 in one call; numba's prange gives each thread a block of tasks).
 ``lane_waste_max_16_10000`` is the worst over populations 16..10 000, and
 ``lane_waste_max_133_10000`` from 133 up (below 133 one vector's padding, at most 7
 lanes, is more than 5 %).
@@ -81,14 +80,13 @@ def lanes(pop, threads=None):
     (default: all of numba's)."""
     import numba
 
-    from optiride.kernel import VECTOR, chunk_bounds, task_blocks
+    from optiride.kernel import VECTOR, chunk_bounds
 
     threads = numba.config.NUMBA_NUM_THREADS if threads is None else threads
     b = chunk_bounds(pop, threads)
     widths = np.diff(b)
     lanes_ = int(b[-1])
-    tb = task_blocks(len(widths), threads)                   # run_tasks' blocks
-    per_thread = [int(widths[tb[i]:tb[i + 1]].sum()) for i in range(tb.size - 1)]
+    per_thread = [int(w.sum()) for w in np.array_split(widths, threads)]   # prange's blocks
     return {"population": pop, "threads": threads, "chunks": len(widths),
             "chunk_widths": sorted({int(w) for w in widths}), "vector": VECTOR,
             "lanes": lanes_, "padded_lanes": lanes_ - pop, "lane_waste": (lanes_ - pop) / lanes_,
@@ -99,13 +97,12 @@ def lanes(pop, threads=None):
 
 def _imbalance(pop, threads, records):
     """How much more the busiest thread steps than an even share, for ``pop`` candidates
-    on ``records`` sea records in one call (``optiride.kernel.task_table``;
-    ``run_tasks`` gives each thread a contiguous block of tasks, ``task_blocks``)."""
-    from optiride.kernel import task_blocks, task_table
+    on ``records`` sea records in one call (``optiride.kernel.task_table``; numba gives
+    each thread a contiguous block of tasks)."""
+    from optiride.kernel import task_table
 
     t = task_table(pop, records, threads)
-    tb = task_blocks(len(t), threads)
-    per = [int((t[tb[i]:tb[i + 1], 2] - t[tb[i]:tb[i + 1], 1]).sum()) for i in range(tb.size - 1)]
+    per = [int((b[:, 2] - b[:, 1]).sum()) for b in np.array_split(t, threads)]
     return max(per) / (sum(per) / threads) - 1.0
 
 

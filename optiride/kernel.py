@@ -29,10 +29,10 @@ and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
 
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
 (``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all); the tasks (a chunk on a
-record) run in parallel: ``run_tasks`` gives each thread a contiguous block of them
-and calls the kernel, compiled with ``nogil``, once per block in threads of its own (the
-same schedule as numba's ``prange``, whose parallel compilation took about 2.5 times as
-long: 6.3 s against 2.5 s for the grid problem's search kernel), and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
+record) run in parallel (numba prange, each thread a contiguous block of them, in a
+small parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
+compilation of the whole loop took 1.4-1.7 times as long, ``bench/bench_compile.py``),
+and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
 flat buffer with rows at compile-time offsets, so that it vectorises. Every operation
 that feeds back into the dynamics is written in the same order as in the reference, so
 that the two agree to rounding even where saturation makes the closed loop sensitive.
@@ -118,7 +118,7 @@ def chunk_bounds(n, threads=1, width=CHUNK):
 def task_table(n, n_records, threads=1, width=CHUNK):
     """The kernel's tasks ``[n_tasks, 3]`` (int64: record, first row, end row) for ``n``
     candidates on ``n_records`` sea records: every record's chunks (``chunk_bounds``),
-    record after record. ``run_tasks`` gives each thread a contiguous block of tasks, so the
+    record after record. numba gives each thread a contiguous block of tasks, so the
     threads share the records' chunks: for 100 candidates on 18 records (chunks of 48
     and 56 lanes) each of two threads steps 9 x 104 lanes, where one call per record
     would leave the 48-lane thread idle an eighth of the time."""
@@ -131,51 +131,6 @@ def task_table(n, n_records, threads=1, width=CHUNK):
         t[r * m:(r + 1) * m, 2] = bounds[1:]
     return t
 
-
-
-def task_blocks(n_tasks, threads):
-    """Boundaries ``[threads + 1]`` of the contiguous blocks of tasks that ``run_tasks``
-    gives its threads (``np.array_split``'s: the first ``n_tasks % threads`` blocks one
-    task longer)."""
-    threads = max(1, min(int(threads), int(n_tasks))) if n_tasks else 1
-    sizes = np.full(threads, int(n_tasks) // threads)
-    sizes[:int(n_tasks) % threads] += 1
-    return np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-
-
-def run_tasks(fn, args, tasks, threads=1):
-    """Call the kernel ``fn(*args, tasks)`` over the task table ``tasks`` [n_tasks, 3]
-    on ``threads`` threads, each a contiguous block (``task_blocks``): the first block in
-    the calling thread, the others in threads started here and joined before returning
-    (the kernel releases the GIL; its tasks write disjoint rows of the outputs, so the
-    results do not depend on the number of threads). An exception in any block is
-    raised here, after every block has finished."""
-    bounds = task_blocks(len(tasks), threads)
-    if bounds.size <= 2:
-        fn(*args, tasks)
-        return
-    import threading
-
-    errors = []
-
-    def block(lo, hi):
-        try:
-            fn(*args, tasks[lo:hi])
-        except BaseException as exc:        # noqa: BLE001 (re-raised in the caller)
-            errors.append(exc)
-
-    workers = [threading.Thread(target=block, args=(int(bounds[i]), int(bounds[i + 1])),
-                                name=f"optiride-kernel-{i}", daemon=True)
-               for i in range(1, bounds.size - 1)]
-    for t in workers:
-        t.start()
-    try:
-        fn(*args, tasks[bounds[0]:bounds[1]])
-    finally:
-        for t in workers:
-            t.join()
-    if errors:
-        raise errors[0]
 
 # -- names of parameters and history signals ----------------------------------------
 def parameter_names(layout):
@@ -359,6 +314,11 @@ class _Rows:
         return r
 
 
+#: The kernel's arguments before the task table (the contract above).
+_ARGS = ("gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out, diverged_out, "
+         "hist")
+
+
 def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     """The Python source of the kernel for ``layout`` (with history stores when
     ``record``) over chunks of ``chunk`` candidates; a function ``run_batch`` (see the
@@ -435,8 +395,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     # fixture of tests/test_layout.py), so the kernel would no longer equal the plain
     # reference loop to 1e-9.
     w("@numba.njit(nogil=True, cache=True, error_model='numpy')")
-    w("def run_batch(gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out, "
-      "diverged_out, hist, tasks):")
+    w(f"def step_tasks({_ARGS}, tasks):")
     I1, I2, I3, I4 = "    ", "        ", "            ", "                "
     w(I1 + "n_steps = force_out.shape[1]")
     w(I1 + "n_tasks = tasks.shape[0]")
@@ -732,9 +691,21 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     w(I3 + f"for a in range({len(accs)}):")
     if f32:
         w(I4 + "acc_out[rec, lo + j, a] = ba[a * CHUNK + j]")
-        return _single_precision("\n".join(lines) + "\n")
-    w(I4 + f"acc_out[rec, lo + j, a] = b[({R_ACC} + a) * CHUNK + j]")
-    return "\n".join(lines) + "\n"
+    else:
+        w(I4 + f"acc_out[rec, lo + j, a] = b[({R_ACC} + a) * CHUNK + j]")
+    # The threads: numba's prange over the tasks (each thread a contiguous block), in a
+    # wrapper of its own around the serial step_tasks. numba compiled the whole loop with
+    # parallel=True 1.4-1.7 times as slowly (bench/bench_compile.py: its passes over
+    # the big loop body), and Python threads over GIL-free blocks cost about 0.1 ms a
+    # call to hand over, 2-7 % of the default problem's 8.5 ms generations.
+    w("")
+    w("")
+    w("@numba.njit(parallel=True, cache=True)")
+    w(f"def run_batch({_ARGS}, tasks):")
+    w(I1 + "for c in numba.prange(tasks.shape[0]):")
+    w(I2 + f"step_tasks({_ARGS}, tasks[c:c + 1])")
+    source = "\n".join(lines) + "\n"
+    return _single_precision(source) if f32 else source
 
 
 _FLOAT = re.compile(r"(?<![\w.])(\d+\.\d*(?:[eE][-+]?\d+)?)")
@@ -847,6 +818,5 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
     return module.run_batch
 
 
-__all__ = ["CHUNK", "PRECISIONS", "VECTOR", "chunk_bounds", "generate_source", "get_kernel",
-           "history_signals", "parameter_names", "parameter_values", "run_tasks", "task_blocks",
-           "task_table"]
+__all__ = ["CHUNK", "PRECISIONS", "VECTOR", "chunk_bounds", "task_table", "generate_source", "get_kernel", "history_signals", "parameter_names",
+           "parameter_values"]

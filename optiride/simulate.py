@@ -122,8 +122,7 @@ def run_stack(stack, gains, record=False, bounds=None, precision="f64"):
     hist = np.zeros((n_rec, n_sig, n_steps, n_pad) if record else (1, 1, 1, 1))
     fn = kernel.get_kernel(layout, record, precision=precision)
     g = np.ascontiguousarray(padded, dtype=np.float32) if precision == "f32" else padded
-    kernel.run_tasks(fn, (g, *stack.inputs(precision), stack.n_transient, acc, div, hist),
-                     tasks, numba.get_num_threads())
+    fn(g, *stack.inputs(precision), stack.n_transient, acc, div, hist, tasks)
     return acc[:, :n], div[:, :n], (hist[..., :n] if record else None)
 
 

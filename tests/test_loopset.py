@@ -10,7 +10,6 @@ not the physics (tests/test_layout.py holds the kernel to the plain reference lo
 from __future__ import annotations
 
 import pickle
-import threading
 
 import numpy as np
 import pytest
@@ -85,7 +84,7 @@ def test_task_table_balances_the_records_on_the_threads():
     # 100 candidates: chunks of 48 and 56 lanes; 18 records on 2 threads
     t = kernel.task_table(100, 18, threads=2)
     assert t.shape == (36, 3)
-    half = len(t) // 2                 # run_tasks gives each thread a contiguous block
+    half = len(t) // 2                 # numba gives each thread a contiguous block
     lanes = [int((t[:half, 2] - t[:half, 1]).sum()), int((t[half:, 2] - t[half:, 1]).sum())]
     assert lanes == [9 * 104, 9 * 104]
     assert set(map(tuple, t[:, 1:].tolist())) == {(0, 48), (48, 104)}
@@ -98,34 +97,3 @@ def test_bad_stacks_and_chunks_are_refused(grid):
         stack_loops([loops[0], short[0]])
     with pytest.raises(ValueError, match="at most 64"):
         run_stack(loops.stacks[0], _gains(grid, 100), bounds=np.array([0, 104]))
-
-
-def test_run_tasks_blocks_and_errors():
-    # the blocks are np.array_split's (the schedule bench_study's imbalance figures use)
-    for n, threads in ((36, 2), (37, 2), (5, 3), (1, 4), (0, 2)):
-        b = kernel.task_blocks(n, threads)
-        want = np.cumsum([0] + [len(a) for a in np.array_split(np.arange(n), max(1, min(threads, n)))])
-        np.testing.assert_array_equal(b, want)
-    # every task stepped exactly once, by blocks in different threads
-    seen = []
-
-    def fn(out, tasks):
-        seen.append(threading.current_thread().name)
-        out[tasks[:, 0]] += 1
-
-    out = np.zeros(7)
-    kernel.run_tasks(fn, (out,), np.arange(21).reshape(7, 3) // 3, threads=3)
-    np.testing.assert_array_equal(out, 1.0)
-    assert len(set(seen)) == 3 and threading.current_thread().name in seen
-
-    # an error in a worker's block reaches the caller, after every block has run
-    def bad(out, tasks):
-        out[tasks[:, 0]] += 1
-        if tasks[0, 0] >= 3:
-            raise ValueError("block failed")
-
-    out = np.zeros(7)
-    with pytest.raises(ValueError, match="block failed"):
-        kernel.run_tasks(bad, (out,), np.arange(21).reshape(7, 3) // 3, threads=2)
-    np.testing.assert_array_equal(out, 1.0)
-

@@ -1,0 +1,161 @@
+"""First-call cost of a layout's kernel: numba's compile of the generated source as
+optiride writes it (the step loop in a serial ``step_tasks``, called from a small
+``parallel=True`` wrapper ``run_batch`` whose ``prange`` runs over the tasks) beside the
+same loop compiled whole with ``parallel=True`` and its ``prange`` over the tasks (how
+the kernel was compiled before), in one process.
+
+For the ``paper`` and ``grid`` problems, the full-metric kernel and the search mode's
+(the problem's objective metrics), in f64: each variant is written to a module of its
+own in a fresh temporary folder (so neither numba's on-disk cache nor optiride's is
+used), compiled and called once on 100 candidates x 2 s of the problem's first sea
+record (``compile_s``: generation excluded, the one call included); then both are timed
+on the problem's full records for a generation of 100 candidates, rounds interleaved
+(``run_s``, best of ``--rounds``), and their accumulators compared
+(``max_abs_diff``: 0 means the same bits).
+
+    python bench/bench_compile.py [--json] [--rounds 3] [--save PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _parallel_source(source):
+    """The same step loop compiled whole by numba's parallel back-end (no wrapper)."""
+    body = source[:source.index("@numba.njit(parallel=True, cache=True)")]
+    out = body.replace("@numba.njit(nogil=True, cache=True,", "@numba.njit(parallel=True, cache=True,")
+    out = out.replace("def step_tasks(", "def run_batch(")
+    out = out.replace("for c in range(n_tasks):", "for c in numba.prange(n_tasks):")
+    if "prange" not in out or "def run_batch(" not in out:
+        raise RuntimeError("the generated source no longer has the expected decorator/loop")
+    return out
+
+
+def _load(source, folder, name):
+    path = Path(folder) / f"{name}.py"
+    path.write_text(source.replace("cache=True", "cache=False"))
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module.run_batch
+
+
+def _inputs(stack, n, steps=None):
+    """Kernel arguments after the gains and before the task table (params, the five
+    open-loop inputs, n_transient, acc, diverged, hist) for ``n`` (padded) candidates on
+    ``stack``, or on the first ``steps`` steps of its first record."""
+    from optiride.metrics import accumulators
+
+    arrays = list(stack.inputs("f64"))
+    n_tr = stack.n_transient
+    if steps is not None:
+        arrays = [np.ascontiguousarray(arrays[0][:1])] + [
+            np.ascontiguousarray(a[:1, :steps]) for a in arrays[1:]]
+        n_tr = np.minimum(stack.n_transient[:1], steps // 2)
+    n_rec = arrays[1].shape[0]
+    acc = np.zeros((n_rec, n, len(accumulators(stack.layout.metrics))))
+    div = np.zeros((n_rec, n), dtype=np.bool_)
+    return arrays + [n_tr, acc, div, np.zeros((1, 1, 1, 1))]
+
+
+def _call(fn, gains, inputs, tasks):
+    """One kernel call on fresh outputs: (seconds, accumulators)."""
+    args = [gains] + list(inputs)
+    args[-3] = np.zeros_like(inputs[-3])
+    args[-2] = np.zeros_like(inputs[-2])
+    t0 = time.perf_counter()
+    fn(*args, tasks)
+    return time.perf_counter() - t0, args[-3]
+
+
+def measure(problem_name, rounds=3):
+    import numba
+
+    from optiride import kernel
+    from optiride.problems import make_problem
+
+    kernel._prefer_512_bit_vectors()
+    threads = numba.get_num_threads()
+    p = make_problem(problem_name, n_jobs=-1, **({"n_seeds": 2} if problem_name == "grid" else {}))
+    X = np.random.default_rng(0).uniform(p.xl, p.xu, (100, p.n_var))
+    gains_raw = p.space.to_gains(X)
+    sets = {"full": p.simulator.loops,
+            "search": p.simulator._loops_for(tuple(p.search_metric_names()))}  # noqa: SLF001
+    out = {"problem": problem_name, "threads": threads, "kernels": {}}
+    with tempfile.TemporaryDirectory() as folder:
+        for mode, loops in sets.items():
+            stack = loops.stacks[0]
+            source = kernel.generate_source(stack.layout, False, kernel.CHUNK, "f64")
+            n_pad = int(kernel.chunk_bounds(100, threads)[-1])
+            gains = np.zeros((n_pad, gains_raw.shape[1]))
+            gains[:100] = gains_raw
+            small = _inputs(stack, n_pad, steps=80)
+            small_tasks = kernel.task_table(100, 1, threads)
+            full = _inputs(stack, n_pad)
+            tasks = kernel.task_table(100, stack.n_records, threads)
+            row = {}
+            fns = {}
+            for variant in ("wrapped", "whole_parallel"):
+                src = source if variant == "wrapped" else _parallel_source(source)
+                t0 = time.perf_counter()
+                fn = _load(src, folder, f"bench_kernel_{problem_name}_{mode}_{variant}")
+                _call(fn, gains, small, small_tasks)
+                row[variant] = {"compile_s": round(time.perf_counter() - t0, 3)}
+                fns[variant] = fn
+            runs = {v: [] for v in fns}
+            accs = {}
+            for _ in range(rounds):
+                for v, fn in fns.items():
+                    t, acc = _call(fn, gains, full, tasks)
+                    runs[v].append(t)
+                    accs[v] = acc
+            for v in fns:
+                row[v]["run_s"] = round(min(runs[v]), 4)
+            row["compile_ratio"] = round(row["whole_parallel"]["compile_s"]
+                                         / row["wrapped"]["compile_s"], 3)
+            row["run_ratio"] = round(row["whole_parallel"]["run_s"] / row["wrapped"]["run_s"], 3)
+            row["max_abs_diff"] = float(np.max(np.abs(accs["wrapped"] - accs["whole_parallel"])))
+            row["records"] = int(stack.n_records)
+            out["kernels"][mode] = row
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--save", metavar="PATH")
+    a = ap.parse_args(argv)
+    res = {"date_utc": time.strftime("%Y-%m-%dT%H:%M:%S+00:00", time.gmtime()),
+           "load_average_1min_start": os.getloadavg()[0],
+           "problems": [measure(name, a.rounds) for name in ("paper", "grid")],
+           "load_average_1min_end": os.getloadavg()[0]}
+    text = json.dumps(res, indent=2)
+    if a.save:
+        Path(a.save).write_text(text + "\n")
+    if a.json:
+        print(text)
+    else:
+        for pr in res["problems"]:
+            for mode, row in pr["kernels"].items():
+                print(f"{pr['problem']:6s} {mode:6s} compile {row['wrapped']['compile_s']:6.2f} s "
+                      f"(whole loop parallel {row['whole_parallel']['compile_s']:6.2f} s, "
+                      f"{row['compile_ratio']:.2f}x)  run {row['wrapped']['run_s']:.3f} s "
+                      f"(whole loop parallel {row['whole_parallel']['run_s']:.3f} s)  "
+                      f"max_abs_diff {row['max_abs_diff']:.1e}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
