@@ -2,7 +2,8 @@
 optiride writes it (the step loop in a serial ``step_tasks``, called from a small
 ``parallel=True`` wrapper ``run_batch`` whose ``prange`` runs over the tasks) beside the
 same loop compiled whole with ``parallel=True`` and its ``prange`` over the tasks (how
-the kernel was compiled before), in one process.
+the kernel was compiled before), and the serial loop alone (no wrapper: what the
+wrapper's compilation adds; it runs on one thread), in one process.
 
 For the ``paper`` and ``grid`` problems, the full-metric kernel and the search mode's
 (the problem's objective metrics), in f64: each variant is written to a module of its
@@ -39,6 +40,12 @@ def _parallel_source(source):
     if "prange" not in out or "def run_batch(" not in out:
         raise RuntimeError("the generated source no longer has the expected decorator/loop")
     return out
+
+
+def _serial_source(source):
+    """The step loop alone, on one thread: what compiling the wrapper adds."""
+    body = source[:source.index("@numba.njit(parallel=True, cache=True)")]
+    return body.replace("def step_tasks(", "def run_batch(")
 
 
 def _load(source, folder, name):
@@ -106,8 +113,9 @@ def measure(problem_name, rounds=3):
             tasks = kernel.task_table(100, stack.n_records, threads)
             row = {}
             fns = {}
-            for variant in ("wrapped", "whole_parallel"):
-                src = source if variant == "wrapped" else _parallel_source(source)
+            for variant in ("wrapped", "whole_parallel", "serial_only"):
+                src = {"wrapped": source, "whole_parallel": _parallel_source(source),
+                       "serial_only": _serial_source(source)}[variant]
                 t0 = time.perf_counter()
                 fn = _load(src, folder, f"bench_kernel_{problem_name}_{mode}_{variant}")
                 _call(fn, gains, small, small_tasks)
@@ -122,10 +130,12 @@ def measure(problem_name, rounds=3):
                     accs[v] = acc
             for v in fns:
                 row[v]["run_s"] = round(min(runs[v]), 4)
+            row["serial_only"]["note"] = "one thread: no wrapper, no threads (compile cost only)"
             row["compile_ratio"] = round(row["whole_parallel"]["compile_s"]
                                          / row["wrapped"]["compile_s"], 3)
             row["run_ratio"] = round(row["whole_parallel"]["run_s"] / row["wrapped"]["run_s"], 3)
-            row["max_abs_diff"] = float(np.max(np.abs(accs["wrapped"] - accs["whole_parallel"])))
+            row["max_abs_diff"] = float(max(np.max(np.abs(accs["wrapped"] - accs[v]))
+                                            for v in ("whole_parallel", "serial_only")))
             row["records"] = int(stack.n_records)
             out["kernels"][mode] = row
     return out
@@ -153,6 +163,7 @@ def main(argv=None):
                       f"(whole loop parallel {row['whole_parallel']['compile_s']:6.2f} s, "
                       f"{row['compile_ratio']:.2f}x)  run {row['wrapped']['run_s']:.3f} s "
                       f"(whole loop parallel {row['whole_parallel']['run_s']:.3f} s)  "
+                      f"serial loop alone: compile {row['serial_only']['compile_s']:.2f} s  "
                       f"max_abs_diff {row['max_abs_diff']:.1e}")
     return 0
 
