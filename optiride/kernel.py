@@ -31,7 +31,7 @@ Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole 
 (``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all); the tasks (a chunk on a
 record) run in parallel (numba prange, each thread a contiguous block of them, in a
 small parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
-compilation of the whole loop took 1.4-1.7 times as long, ``bench/bench_compile.py``),
+compilation of the whole loop took 1.4-2.3 times as long, ``bench/bench_compile.py``),
 and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
 flat buffer with rows at compile-time offsets, so that it vectorises. Every operation
 that feeds back into the dynamics is written in the same order as in the reference, so
@@ -182,8 +182,7 @@ def _physics_values(a, deg):
     C_L / a0 = e C_La / a0), or the seed's quadratic in degrees at the effective
     incidence; stall: s1 = alpha_s - blend, s2 = alpha_s + blend, s4 = 1 / (4 blend),
     sa = alpha_s [rad]; emergence: ird = 1 / ramp depth [1/m] (a product in the step loop,
-    where a division cost about a tenth of the grid problem's kernel time), ich = 1 /
-    chord [1/m]."""
+    not a division per foil and step), ich = 1 / chord [1/m]."""
     ph = a.physics
     v = {}
     if ph.section_fit is not None:
@@ -695,9 +694,9 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         w(I4 + f"acc_out[rec, lo + j, a] = b[({R_ACC} + a) * CHUNK + j]")
     # The threads: numba's prange over the tasks (each thread a contiguous block), in a
     # wrapper of its own around the serial step_tasks. numba compiled the whole loop with
-    # parallel=True 1.4-1.7 times as slowly (bench/bench_compile.py: its passes over
-    # the big loop body), and Python threads over GIL-free blocks cost about 0.1 ms a
-    # call to hand over, 2-7 % of the default problem's 8.5 ms generations.
+    # parallel=True 1.4-2.3 times as slowly (bench/bench_compile.py: its passes over
+    # the big loop body); Python threads over GIL-free blocks hand the blocks over more
+    # slowly than numba's, and made the default run 2-7 % slower (README, Performance).
     w("")
     w("")
     w("@numba.njit(parallel=True, cache=True)")
