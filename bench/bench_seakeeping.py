@@ -10,9 +10,13 @@ CPU time beside the wall time (the machine may be shared):
           amplitudes, findings, CSV tables and the plots written to a temporary folder
           (optiride.hydro.study.run_study + write_study);
 
-and where the time goes inside the RAOs (cProfile: the complex exponential integral,
+where the time goes inside the RAOs (cProfile: the complex exponential integral,
 the section solver's array work, the linear solves), which is what decides whether a
-numba kernel would pay.
+numba kernel would pay; and (``hulls``) one speed (18 kn) of the same 6 x 200 RAOs on
+each description of the KCS hull: generated from main dimensions (``kcs``, Lewis
+sections), its lines (``kcs-lines``, Lewis sections of the stations' beam, draught and
+area) and its offsets (``kcs-offsets``, an N-term conformal map fitted to each
+station), with the hull's loading (the offsets' map fits, once per process) timed apart.
 
     python bench/bench_seakeeping.py [--repeat N] [--json] [--save FILE]
 """
@@ -74,11 +78,23 @@ def bench(repeat=3):
     for (fname, _, func), v in st.stats.items():
         key = {"_exp_e1": "exp_e1_complex", "solve": "linalg_solve",
                "solve_lewis_sections": "section_solver_array_work",
+               "_multipole_solution": "section_solver_array_work",
                "_excitation": "exciting_forces"}.get(func)
         if key:
             split[key] = split.get(key, 0.0) + v[2]
+    hulls = {}
+    for name in ("kcs", "kcs-lines", "kcs-offsets"):
+        t0 = time.perf_counter()
+        h = load_hull(name)
+        load_s = time.perf_counter() - t0
+        one = lambda h=h: raos(h, 18.0 * KNOT, heads, omega)  # noqa: E731
+        one()
+        best = min((_timed(one) for _ in range(repeat)), key=lambda t: t[0])
+        hulls[name] = {"stations": int(h.x.size), "load_s": load_s, "raos_wall_s": best[0],
+                       "raos_cpu_s": best[1]}
     return {
         "what": "optiride.hydro strip theory: KCS, 21 stations",
+        "hulls_one_speed_6x200": hulls,
         "n_rao_evaluations": len(SPEEDS_KN) * len(HEADINGS_DEG) * N_OMEGA,
         "raos_wall_s": t_raos[0], "raos_cpu_s": t_raos[1],
         "raos_per_s": len(SPEEDS_KN) * len(HEADINGS_DEG) * N_OMEGA / t_raos[0],
@@ -107,6 +123,9 @@ def main(argv=None):
               f"{r['study_wall_s']:.2f} s wall, {r['study_cpu_s']:.2f} s CPU")
         print("profile share of the RAO time: " + ", ".join(
             f"{k} {100 * v:.0f} %" for k, v in r["profile_share"].items()))
+        for name, h in r["hulls_one_speed_6x200"].items():
+            print(f"{name}: {h['stations']} stations, loaded in {h['load_s']:.2f} s, "
+                  f"6 headings x 200 frequencies at 18 kn in {h['raos_wall_s']:.2f} s wall")
         print(f"load average {r['load_average_1min']:.1f} on {r['cpu_count']} cores")
     if a.save:
         with open(a.save, "w") as fh:
