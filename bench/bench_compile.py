@@ -9,7 +9,8 @@ For the ``paper`` and ``grid`` problems, the full-metric kernel and the search m
 (the problem's objective metrics), in f64: each variant is written to a module of its
 own in a fresh temporary folder (so neither numba's on-disk cache nor optiride's is
 used), compiled and called once on 100 candidates x 2 s of the problem's first sea
-record (``compile_s``: generation excluded, the one call included); then both are timed
+record (``compile_s``: generation excluded, the one call included; the wrapped form
+first, so any first-compile cost in the process falls on it); then all are timed
 on the problem's full records for a generation of 100 candidates, rounds interleaved
 (``run_s``, best of ``--rounds``), and their accumulators compared
 (``max_abs_diff``: 0 means the same bits).
