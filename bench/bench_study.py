@@ -1,8 +1,10 @@
 """End-to-end study throughput: the README's commands, timed in this process, beside
 the kernel's burst figures and the search mode's speed-up, in one run.
 
-    default  ``optiride run`` (the ``paper`` problem, 1000 generations of 64)
-    grid     ``optiride run --problem grid --pop 100 --gens 100 --n-jobs -1``
+    default   ``optiride run`` (the ``paper`` problem, 1000 generations of 64)
+    grid      ``optiride run --problem grid --pop 100 --gens 100 --n-jobs -1``
+    grid-f32  the same with ``--precision f32`` (the search in single precision; the
+              validation and the front's scores in f64)
 
 Each command runs once, into a temporary folder, after a short warm-up run of the same
 problem (so numba's compile or cache load is not timed): its wall seconds,
@@ -15,7 +17,10 @@ mode's (only the metrics the paper problem's objectives and constraints read), o
 same 1024 candidates drawn in the problem's gain box, one 650 s record of the 40 kn SSN5
 sea, all cores; rounds interleaved, the best of each kept; ``search_over_full`` is
 their ratio, and ``objectives_max_rel_diff`` the largest relative difference between
-the objectives the two give (0: the same bits).
+the objectives the two give (0: the same bits). In the same rounds, the search mode in
+single precision (``precision="f32"``, vectors of 16 lanes): ``f32_over_f64`` is its
+rate over the f64 search mode's, and ``f32_objectives_max_rel_diff`` the largest
+relative difference of its objectives from f64's.
 
 Lanes (``lanes``): for each population the chunks ``optiride.kernel.chunk_bounds``
 makes on this machine's cores: padded lanes (computed and thrown away: the population
@@ -60,6 +65,8 @@ import numpy as np
 CASES = {
     "default": [],
     "grid": ["--problem", "grid", "--pop", "100", "--gens", "100", "--n-jobs", "-1"],
+    "grid-f32": ["--problem", "grid", "--pop", "100", "--gens", "100", "--n-jobs", "-1",
+                 "--precision", "f32"],
 }
 WARM = ["--gens", "1", "--pop", "8", "--duration", "20", "--transient", "5", "--seeds", "1"]
 POPULATIONS = (16, 17, 64, 100, 1000, 10000)
@@ -178,20 +185,24 @@ def kernel_modes(rounds=4, n=1024):
     rng = np.random.default_rng(0)
     X = rng.uniform(problem.xl, problem.xu, size=(n, problem.n_var))
     gains = problem.space.to_gains(X)
-    full = sim.run(gains, n_jobs=-1)
-    search = sim.run(gains, n_jobs=-1, metrics=names)
-    F_full, G_full, _ = problem.score(full)
-    F_search, G_search, _ = problem.score(search)
-    both = np.concatenate([F_full, G_full], axis=1), np.concatenate([F_search, G_search], axis=1)
-    scale = np.maximum(np.abs(both[0]), 1e-300)
-    rel = float(np.max(np.abs(both[0] - both[1]) / scale))
-    best = {"full": float("inf"), "search": float("inf")}
+    kwargs = {"full": {}, "search": {"metrics": names},
+              "search_f32": {"metrics": names, "precision": "f32"}}
+    FG = {}
+    for label, kw in kwargs.items():
+        F, G, _ = problem.score(sim.run(gains, n_jobs=-1, **kw))
+        FG[label] = np.concatenate([F, G], axis=1)
+    scale = np.maximum(np.abs(FG["full"]), 1e-300)
+    rel = float(np.max(np.abs(FG["full"] - FG["search"]) / scale))
+    F_full = FG["full"][:, :problem.n_obj]
+    rel32 = float(np.max(np.abs(FG["search_f32"][:, :problem.n_obj] - F_full)
+                         / np.maximum(np.abs(F_full), 1e-300)))
+    best = dict.fromkeys(kwargs, float("inf"))
     load0 = _load()
     for _ in range(rounds):
-        for label in ("full", "search", "search", "full"):
+        for label in ("full", "search", "search_f32", "search_f32", "search", "full"):
             time.sleep(0.05)
             t0 = time.perf_counter()
-            sim.run(gains, n_jobs=-1, metrics=None if label == "full" else names)
+            sim.run(gains, n_jobs=-1, **kwargs[label])
             best[label] = min(best[label], time.perf_counter() - t0)
     steps = sim.loops[0].n_steps
     rate = {k: n * steps / v for k, v in best.items()}
@@ -199,7 +210,10 @@ def kernel_modes(rounds=4, n=1024):
             "full_candidate_steps_per_s": rate["full"],
             "search_candidate_steps_per_s": rate["search"],
             "search_over_full": rate["search"] / rate["full"],
+            "search_f32_candidate_steps_per_s": rate["search_f32"],
+            "f32_over_f64": rate["search_f32"] / rate["search"],
             "search_metrics": list(names), "objectives_max_rel_diff": rel,
+            "f32_objectives_max_rel_diff": rel32,
             "rounds": rounds, "load_average_1min_start": load0,
             "load_average_1min_end": _load()}
 
@@ -262,6 +276,7 @@ def main(argv=None):
     if a.only in (None, "kernel"):
         result["kernel"] = kernel_modes()
         result["search_over_full"] = result["kernel"]["search_over_full"]
+        result["f32_over_f64"] = result["kernel"]["f32_over_f64"]
         result["stacking"] = stacking()
         result["stacked_over_per_record"] = result["stacking"]["stacked_over_per_record"]
     result["lanes"] = [lanes(p) for p in POPULATIONS]
@@ -283,6 +298,9 @@ def main(argv=None):
               f"{k['search_candidate_steps_per_s']:.3g} {k['unit']}  search_over_full "
               f"{k['search_over_full']:.3f}  objectives max rel diff "
               f"{k['objectives_max_rel_diff']:.1e}")
+        print(f"{'':8s} search f32 {k['search_f32_candidate_steps_per_s']:.3g}  f32_over_f64 "
+              f"{k['f32_over_f64']:.3f}  objectives max rel diff from f64 "
+              f"{k['f32_objectives_max_rel_diff']:.1e}")
     if "stacking" in result:
         st = result["stacking"]
         print(f"records  {st['records']} records x {st['candidates']} candidates: one call "

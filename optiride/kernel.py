@@ -28,7 +28,8 @@ and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
 ``task_table``; the caller pads ``gains`` to the last end).
 
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
-(``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all); the tasks (a chunk on a
+(``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all, ``VECTOR_F32 - 1`` in
+f32); the tasks (a chunk on a
 record) run in parallel (numba prange, each thread a contiguous block of them, in a
 small parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
 compilation of the whole loop took 1.4-2.3 times as long, ``bench/bench_compile.py``),
@@ -39,8 +40,9 @@ that the two agree to rounding even where saturation makes the closed loop sensi
 A layout with fewer metrics gets a kernel without their accumulators, and without a
 filter whose output no kept metric reduces (unless it records histories): the search
 mode of ``optiride.simulate.BatchSimulator.run(metrics=...)``. ``precision="f32"``
-generates the same loop in single precision (float32 inputs, buffer and constants) with
-the accumulators in a float64 buffer of their own.
+generates the same loop in single precision (float32 inputs, buffer and constants),
+vectors of 16 lanes, with the accumulators summed in float32 over blocks of
+``F32_BLOCK`` steps and the blocks in a float64 buffer of their own.
 A foil's arctan is ``optiride.actuators.atan`` (Cephes), which vectorises where libm's
 does not, in a pass of its own that takes its first branch for |v/U| <= 0.66 (in
 practice always) and redoes the rare lanes beyond with the full function.
@@ -67,7 +69,7 @@ from .metrics import accumulators
 
 CHUNK = 64
 #: The kernel's arithmetic: "f64" (default), or "f32" (state and arithmetic in single
-#: precision, accumulators in double; ``BatchSimulator(precision=...)``).
+#: precision, accumulators' blocks summed in double; ``BatchSimulator(precision=...)``).
 PRECISIONS = ("f64", "f32")
 #: Part of the cache key with the generated source (bump to force a rebuild of every cached kernel).
 GENERATOR_VERSION = 6
@@ -94,12 +96,24 @@ def _prefer_512_bit_vectors():
 #: Lanes of one vector register (8 doubles with AVX-512): every chunk is a whole number
 #: of vectors, the population padded to the next multiple (at most VECTOR - 1 lanes).
 VECTOR = 8
+#: The f32 kernel's vector: 16 floats. Its chunks are whole multiples of 16: a
+#: remainder of 8 lanes would be stepped one lane at a time (LLVM's scalar epilogue),
+#: at about the cost of as many 16-lane vectors.
+VECTOR_F32 = 16
+#: Steps of the f32 kernel's float32 block sums before they go into float64.
+F32_BLOCK = 64
 
 
-def chunk_bounds(n, threads=1, width=CHUNK):
+def vector_lanes(precision="f64"):
+    """Lanes of the kernel's vector in ``precision``: ``VECTOR`` (f64) or ``VECTOR_F32``."""
+    return VECTOR_F32 if precision == "f32" else VECTOR
+
+
+def chunk_bounds(n, threads=1, width=CHUNK, vector=VECTOR):
     """Boundaries ``[n_chunks + 1]`` (int64) of the chunks that ``run_batch`` steps in
-    parallel for ``n`` candidates: the population padded to whole vectors (``VECTOR``
-    lanes; ``bounds[-1]`` is the padded count), cut into as few chunks of at most
+    parallel for ``n`` candidates: the population padded to whole vectors (``vector``
+    lanes: ``VECTOR``, or ``VECTOR_F32`` for the f32 kernel; ``bounds[-1]`` is the
+    padded count), cut into as few chunks of at most
     ``width`` as cover it, rounded up to a multiple of ``threads`` (every thread gets
     the same number of chunks, of widths within one vector of each other). A chunk's
     loops run over its own width, so no chunk is padded to ``CHUNK``; the last vector's
@@ -109,20 +123,20 @@ def chunk_bounds(n, threads=1, width=CHUNK):
     n, threads = int(n), max(1, int(threads))
     if n <= 0:
         return np.zeros(1, dtype=np.int64)
-    groups = -(-n // VECTOR)
+    groups = -(-n // vector)
     m = -(-n // width)
     m = min(-(-m // threads) * threads, groups)
-    return ((np.arange(m + 1) * groups) // m * VECTOR).astype(np.int64)
+    return ((np.arange(m + 1) * groups) // m * vector).astype(np.int64)
 
 
-def task_table(n, n_records, threads=1, width=CHUNK):
+def task_table(n, n_records, threads=1, width=CHUNK, vector=VECTOR):
     """The kernel's tasks ``[n_tasks, 3]`` (int64: record, first row, end row) for ``n``
     candidates on ``n_records`` sea records: every record's chunks (``chunk_bounds``),
     record after record. numba gives each thread a contiguous block of tasks, so the
     threads share the records' chunks: for 100 candidates on 18 records (chunks of 48
     and 56 lanes) each of two threads steps 9 x 104 lanes, where one call per record
     would leave the 48-lane thread idle an eighth of the time."""
-    bounds = chunk_bounds(n, threads, width)
+    bounds = chunk_bounds(n, threads, width, vector)
     m = bounds.size - 1
     t = np.empty((int(n_records) * m, 3), dtype=np.int64)
     for r in range(int(n_records)):
@@ -323,7 +337,8 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     ``record``) over chunks of ``chunk`` candidates; a function ``run_batch`` (see the
     module doc). ``precision``: "f64", or "f32" for the state and its arithmetic in
     single precision (``_single_precision``: the inputs are passed as float32, every
-    literal is a float32 constant) with the accumulators in a float64 buffer of their
+    literal is a float32 constant) with the accumulators' float32 sums over blocks of
+    ``F32_BLOCK`` steps added into a float64 buffer of their
     own."""
     if precision not in PRECISIONS:
         raise ValueError(f"precision {precision!r}: choose one of {', '.join(PRECISIONS)}")
@@ -370,7 +385,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         return f"b[{row + off} * CHUNK + j]"
 
     def acc_row(k):
-        return f"ba[{k} * CHUNK + j]" if f32 else buf(R_ACC + k)
+        return buf(R_ACC + k)
 
     def gain_row(ai, ii, t):
         return R_G + slots.index((ai, ii, t))
@@ -685,6 +700,22 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     for i in range(n):
         terms = [f"p_ad_{i}_{j} * x{j}" for j in range(n)] + [f"p_bd_{i}_{d} * u{d}" for d in range(m)]
         w(J + f"{buf(R_X, i)} = " + " + ".join(terms))
+    if f32 and accs:
+        # f32: the step loop accumulates in float32 rows of the buffer, emptied into the
+        # float64 ``ba`` every F32_BLOCK steps and at the last step. A float64
+        # accumulator in the loop mixed the widths, and LLVM then vectorised the
+        # whole loop at 8 lanes instead of 16 (bench/bench_study.py: f32_over_f64).
+        # A block sum of F32_BLOCK terms is within F32_BLOCK * 2**-24 = 4e-6 of its
+        # exact value; the counts (sums of 0 and 1) are exact.
+        w(I3 + f"if (k + 1) % {F32_BLOCK} == 0 or k == n_steps - 1:")
+        w(I4 + "for j in range(cw):")
+        for k, (op, q) in enumerate(accs):
+            src, dst = buf(R_ACC + k), f"ba[{k} * CHUNK + j]"
+            if op == "maxabs":
+                w(I4 + f"    {dst} = max({dst}, {src})")
+            else:
+                w(I4 + f"    {dst} += {src}")
+            w(I4 + f"    {src} = 0.0")
     w(I2 + "for j in range(cw):")
     w(I3 + f"diverged_out[rec, lo + j] = {buf(R_DEAD)} > 0.5")
     w(I3 + f"for a in range({len(accs)}):")
@@ -817,5 +848,6 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
     return module.run_batch
 
 
-__all__ = ["CHUNK", "PRECISIONS", "VECTOR", "chunk_bounds", "task_table", "generate_source", "get_kernel", "history_signals", "parameter_names",
-           "parameter_values"]
+__all__ = ["CHUNK", "F32_BLOCK", "PRECISIONS", "VECTOR", "VECTOR_F32", "chunk_bounds", "task_table",
+           "generate_source", "get_kernel", "history_signals", "parameter_names",
+           "parameter_values", "vector_lanes"]

@@ -81,7 +81,8 @@ def run_kernel(loop, gains, record=False, bounds=None, precision="f64"):
     The number of threads is numba's current setting (``numba.set_num_threads``);
     ``bounds``: the chunks (default ``optiride.kernel.chunk_bounds`` for those threads);
     ``precision``: "f64", or "f32" (``optiride.kernel.PRECISIONS``: the gains, parameters
-    and open-loop inputs are passed in single precision; accumulators stay float64)."""
+    and open-loop inputs are passed in single precision; the accumulators are float32
+    block sums of ``kernel.F32_BLOCK`` steps added up in float64)."""
     acc, div, hist = run_stack(single_stack(loop), gains, record, bounds, precision)
     return acc[0], div[0], (hist[0] if record else None)
 
@@ -98,7 +99,8 @@ def run_stack(stack, gains, record=False, bounds=None, precision="f64"):
     n = gains.shape[0]
     n_rec = stack.n_records
     if bounds is None:
-        tasks = kernel.task_table(n, n_rec, numba.get_num_threads())
+        tasks = kernel.task_table(n, n_rec, numba.get_num_threads(),
+                                  vector=kernel.vector_lanes(precision))
     else:
         bounds = np.asarray(bounds, dtype=np.int64)
         m = bounds.size - 1
@@ -165,7 +167,8 @@ class BatchSimulator:
     controllers: the controller structure (``optiride.heave_pitch.CONTROLLERS``);
     metrics: the metric registry to compute (default: all of the layout's; fewer
     metrics make a faster kernel); precision: the kernel's arithmetic, "f64" (default)
-    or "f32" (state and arithmetic in single precision, accumulators in double; the
+    or "f32" (state and arithmetic in single precision, 16-lane vectors, the
+    accumulators' blocks of ``kernel.F32_BLOCK`` steps summed in double; the
     metrics move by about 1e-5 relative, tests/test_search_mode.py; histories are always
     simulated in f64; in-process threads only); design: actuator sizes taken per
     candidate as extra gains columns (``optiride.layout.DesignVariable``, e.g.

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from optiride.conditions import SeaCondition
-from optiride.kernel import CHUNK, VECTOR, chunk_bounds, generate_source
+from optiride.kernel import CHUNK, F32_BLOCK, VECTOR, VECTOR_F32, chunk_bounds, generate_source
 from optiride.metrics import needed
 from optiride.problems import make_problem
 from optiride.simulate import numba_threads, run_kernel
@@ -122,21 +122,22 @@ def test_a_study_writes_the_same_front_in_search_mode(tmp_path):
 
 
 # -- chunking --------------------------------------------------------------------
+@pytest.mark.parametrize("vector", [VECTOR, VECTOR_F32])
 @pytest.mark.parametrize("threads", [1, 2, 3, 8])
-def test_chunk_bounds_cover_every_candidate_in_whole_vectors(threads):
+def test_chunk_bounds_cover_every_candidate_in_whole_vectors(threads, vector):
     for n in list(range(0, 300)) + [999, 1000, 4097, 10000]:
-        b = chunk_bounds(n, threads)
-        assert b[0] == 0 and n <= b[-1] < n + VECTOR           # at most one vector padded
+        b = chunk_bounds(n, threads, vector=vector)
+        assert b[0] == 0 and n <= b[-1] < n + vector           # at most one vector padded
         widths = np.diff(b)
         if n == 0:
             assert len(widths) == 0
             continue
         assert (widths > 0).all() and (widths <= CHUNK).all(), (n, threads, b)
-        assert (b % VECTOR == 0).all(), (n, threads, b)
-        groups = -(-n // VECTOR)
+        assert (b % vector == 0).all(), (n, threads, b)
+        groups = -(-n // vector)
         if groups >= threads:                   # every thread gets work, evenly
             assert len(widths) % threads == 0, (n, threads, b)
-            assert widths.max() - widths.min() <= VECTOR, (n, threads, b)
+            assert widths.max() - widths.min() <= vector, (n, threads, b)
 
 
 def test_population_sizes_of_a_study_keep_both_cores_busy():
@@ -191,6 +192,69 @@ def _f32_error_ok(F64, F32, n_record):
     fraction by 1 / n_record."""
     tol = np.maximum(1e-4 * np.abs(F64), 3.0 / n_record)
     return np.abs(F32 - F64) <= tol
+
+
+def test_f32_kernel_steps_whole_16_lane_vectors(paper, loop, monkeypatch):
+    """The f32 kernel's default tasks are whole vectors of VECTOR_F32 lanes (an 8-lane
+    remainder would run in LLVM's scalar epilogue), the f64 kernel's of VECTOR."""
+    from optiride import kernel, simulate
+
+    seen = {}
+    real = kernel.get_kernel
+
+    def spy(layout, record=False, chunk=CHUNK, precision="f64"):
+        fn = real(layout, record, chunk, precision)
+
+        def call(*args):
+            seen[precision] = args[-1].copy()
+            return fn(*args)
+        return call
+
+    monkeypatch.setattr(kernel, "get_kernel", spy)
+    g = _gains(paper, 100, seed=3)
+    with numba_threads(2):
+        for precision in ("f64", "f32"):
+            simulate.run_kernel(loop, g, precision=precision)
+    width = {p: t[:, 2] - t[:, 1] for p, t in seen.items()}
+    assert (width["f32"] % VECTOR_F32 == 0).all() and seen["f32"][-1, 2] == 112
+    assert (width["f64"] % VECTOR == 0).all() and seen["f64"][-1, 2] == 104
+
+
+def test_f32_metrics_are_bit_identical_whatever_the_chunking(paper, loop):
+    g = _gains(paper, 83, seed=4)
+    n = len(g)
+    ref, ref_div, _ = run_kernel(loop, g, precision="f32")
+    for bounds in (chunk_bounds(n, 1, vector=VECTOR_F32), np.array([0, 16, 48, 83]),
+                   np.array([0, 1, 9, 40, 41, 83])):
+        with numba_threads(-1):
+            acc, div, _ = run_kernel(loop, g, bounds=bounds, precision="f32")
+        np.testing.assert_array_equal(acc, ref, err_msg=str(bounds))
+        np.testing.assert_array_equal(div, ref_div)
+
+
+def test_f32_block_sums_cover_every_scored_step(paper):
+    """The f32 accumulators are float32 sums over blocks of F32_BLOCK steps, emptied
+    into float64 at every block's end and at the last step. On a record whose scored
+    steps are no whole number of blocks and whose transient ends inside a block, every
+    accumulator is within 1e-4 of the f64 kernel's (truth: the f64 kernel, held to the
+    reference loop by test_core_reference.py). A lost last block (no flush at the last
+    step) or a transient block kept would be off by 1 % or more here; the counts of
+    steps at a limit are within 3 steps."""
+    from optiride import BatchSimulator, default_vessel
+    from optiride.metrics import accumulators
+
+    cond = SeaCondition(40, 5, seed=6, duration_s=47.3, transient_s=3.7)
+    sims = {p: BatchSimulator(default_vessel(), cond, precision=p) for p in ("f64", "f32")}
+    lp = sims["f64"].loops[0]
+    n_steps = lp.n_transient + lp.n_record
+    assert lp.n_transient % F32_BLOCK and (n_steps % F32_BLOCK) / lp.n_record > 0.01
+    g = _gains(paper, 24, seed=8)
+    acc = {p: run_kernel(s.loops[0], g, precision=p)[0] for p, s in sims.items()}
+    for k, (op, q) in enumerate(accumulators(lp.layout.metrics)):
+        a64, a32 = acc["f64"][:, k], acc["f32"][:, k]
+        tol = 3.0 if op == "sum" and q.endswith((":amp", ":rate", ":cav", ":dry", ":stall",
+                                                 ":vent")) else 1e-4 * np.abs(a64).max()
+        assert np.all(np.abs(a32 - a64) <= tol), (op, q, np.abs(a32 - a64).max())
 
 
 def _objective_errors(problem, gains):
