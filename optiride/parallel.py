@@ -52,19 +52,20 @@ def _check_count(name, value, allow_all=False):
                          f"got {value!r}")
 
 
-def split_population(n, n_parts):
+def split_population(n, n_parts, vector=kernel.VECTOR):
     """Slices of ``range(n)`` in at most ``n_parts`` pieces, each a whole number of
-    the kernel's vectors (``kernel.VECTOR`` lanes; the last may be shorter)."""
+    the kernel's vectors (``vector`` lanes: ``kernel.VECTOR``, or ``kernel.VECTOR_F32``
+    for the f32 kernel; the last may be shorter)."""
     n_parts = max(1, int(n_parts))
     per = max(1, math.ceil(n / n_parts))
-    per = math.ceil(per / kernel.VECTOR) * kernel.VECTOR
+    per = math.ceil(per / vector) * vector
     return [slice(lo, min(lo + per, n)) for lo in range(0, n, per)]
 
 
-def _evaluate_one_thread(loops, gains):
-    """A worker's unit of work: one chunk, the kernel on one thread."""
+def _evaluate_one_thread(loops, gains, precision="f64"):
+    """A worker's unit of work: one chunk, the kernel on one thread in ``precision``."""
     numba.set_num_threads(1)
-    return evaluate_chunk(loops, gains)
+    return evaluate_chunk(loops, gains, precision)
 
 
 def _assemble(n, n_cond, parts):
@@ -87,11 +88,11 @@ class ThreadBackend:
     def __init__(self, n_jobs=1):
         self.n_jobs = n_jobs
 
-    def evaluate(self, prepared, gains):
+    def evaluate(self, prepared, gains, precision="f64"):
         from .simulate import numba_threads
 
         with numba_threads(self.n_jobs):
-            return evaluate_chunk(prepared, gains)
+            return evaluate_chunk(prepared, gains, precision)
 
     def close(self):
         pass
@@ -113,11 +114,11 @@ class ProcessBackend:
                                   initializer=watch_parent, initargs=(os.getpid(),))
         self._parallel.__enter__()           # keep the worker pool across generations
 
-    def evaluate(self, prepared, gains):
+    def evaluate(self, prepared, gains, precision="f64"):
         from joblib import delayed
 
-        parts = split_population(gains.shape[0], self.n_jobs)
-        out = self._parallel(delayed(_evaluate_one_thread)(prepared, gains[sl])
+        parts = split_population(gains.shape[0], self.n_jobs, kernel.vector_lanes(precision))
+        out = self._parallel(delayed(_evaluate_one_thread)(prepared, gains[sl], precision)
                              for sl in parts)
         return _assemble(gains.shape[0], len(prepared), zip(parts, out))
 
@@ -169,16 +170,18 @@ class DaskBackend:
     def n_workers(self):
         return max(1, len(self.client.scheduler_info()["workers"]))
 
-    def evaluate(self, prepared, gains):
+    def evaluate(self, prepared, gains, precision="f64"):
         for attempt in (1, 2):
             futures = []
             try:
                 self.client.wait_for_workers(1, timeout=self.timeout_s)
                 parts = split_population(gains.shape[0],
-                                         self.n_workers() * self.chunks_per_worker)
+                                         self.n_workers() * self.chunks_per_worker,
+                                         kernel.vector_lanes(precision))
                 data = self._data(prepared)
                 futures = [self.client.submit(_evaluate_one_thread, data, gains[sl],
-                                              pure=False, retries=2) for sl in parts]
+                                              precision, pure=False, retries=2)
+                           for sl in parts]
                 out = self.client.gather(futures)
                 return _assemble(gains.shape[0], len(prepared), zip(parts, out))
             except Exception as exc:  # no workers, a lost scattered replica, a failed worker

@@ -170,7 +170,7 @@ class BatchSimulator:
     or "f32" (state and arithmetic in single precision, 16-lane vectors, the
     accumulators' blocks of ``kernel.F32_BLOCK`` steps summed in double; the
     metrics move by about 1e-5 relative, tests/test_search_mode.py; histories are always
-    simulated in f64; in-process threads only); design: actuator sizes taken per
+    simulated in f64); design: actuator sizes taken per
     candidate as extra gains columns (``optiride.layout.DesignVariable``, e.g.
     ``("tfoil", "area")``). ``layout`` is the closed loop it simulates, ``gain_names``
     the columns of the gains it takes.
@@ -254,14 +254,11 @@ class BatchSimulator:
         if precision not in kernel.PRECISIONS:
             raise ValueError(f"precision {precision!r}: choose one of "
                              f"{', '.join(kernel.PRECISIONS)}")
-        if backend is not None and precision != "f64":
-            raise ValueError(f"precision {precision}: the in-process kernel only "
-                             f"(no back-end)")
         with numba_threads(n_jobs):
             if backend is None:
                 values, diverged = evaluate_chunk(loops, g, precision)
             else:
-                values, diverged = backend.evaluate(loops, g)
+                values, diverged = backend.evaluate(loops, g, precision)
             hist = self._histories(g, histories) if histories is not None else {}
         units = loops[0].layout.metric_units
         return SimulationResult(values, diverged, self.conditions, self.approximations, hist,

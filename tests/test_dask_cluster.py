@@ -79,6 +79,12 @@ def test_dask_equals_threads(backend, sim, n):
     assert_identical(sim.run(g, backend=backend), want, f"dask, n={n}")
 
 
+def test_dask_f32_equals_f32_in_process(backend, sim):
+    g = random_gains(130, seed=7)
+    want = sim.run(g, n_jobs=1, precision="f32")
+    assert_identical(sim.run(g, backend=backend, precision="f32"), want, "dask f32, n=130")
+
+
 def _scattered_keys(client):
     """Keys of every simulator's loops (a LoopSet: its seas, stacked) held anywhere on
     the cluster."""

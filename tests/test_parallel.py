@@ -102,6 +102,17 @@ def test_processes_equal_one_thread(sim, population, reference, processes, n):
                      f"ProcessBackend(2), n={n}")
 
 
+@pytest.mark.parametrize("n", (65, 130))
+def test_f32_in_processes_equals_f32_in_process(sim, population, processes, n):
+    """The f32 kernel's lanes are also independent of the split: worker processes give
+    the in-process f32 result bit for bit (whole 16-lane vectors per worker)."""
+    want = sim.run(population[:n], n_jobs=1, precision="f32")
+    assert_identical(sim.run(population[:n], backend=processes, precision="f32"), want,
+                     f"ProcessBackend(2) f32, n={n}")
+    f64 = sim.run(population[:n], n_jobs=1)
+    assert not np.array_equal(want.metrics["msi_pct"], f64.metrics["msi_pct"])  # f32 ran
+
+
 @pytest.mark.parametrize("n", SIZES)
 def test_candidate_results_do_not_depend_on_the_population(reference, n):
     """The first n rows of the N_MAX population's result are the n-population's result."""
@@ -147,18 +158,19 @@ def test_process_backend_keeps_its_workers_across_generations(sim, population, r
 # split_population
 
 
+@pytest.mark.parametrize("vector", [kernel.VECTOR, kernel.VECTOR_F32])
 @pytest.mark.parametrize("n_parts", [1, 2, 3, 4, 7, 16, 1000])
-def test_split_population_covers_each_candidate_once_in_whole_vectors(n_parts):
+def test_split_population_covers_each_candidate_once_in_whole_vectors(n_parts, vector):
     for n in range(0, 5 * kernel.CHUNK + 3):
-        parts = split_population(n, n_parts)
+        parts = split_population(n, n_parts, vector)
         assert len(parts) <= n_parts, (n, n_parts, parts)
         covered = np.concatenate([np.arange(n)[sl] for sl in parts]) if parts else np.array([])
         assert np.array_equal(covered, np.arange(n)), (n, n_parts, parts)
         for i, sl in enumerate(parts):
             assert sl.step is None and sl.start < sl.stop, (n, n_parts, sl)
-            assert sl.start % kernel.VECTOR == 0, (n, n_parts, sl)
+            assert sl.start % vector == 0, (n, n_parts, sl)
             if i < len(parts) - 1:
-                assert (sl.stop - sl.start) % kernel.VECTOR == 0, (n, n_parts, sl)
+                assert (sl.stop - sl.start) % vector == 0, (n, n_parts, sl)
             else:
                 assert sl.stop == n, (n, n_parts, sl)
 
