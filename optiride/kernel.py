@@ -29,8 +29,7 @@ and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
 
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
 (``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all, ``VECTOR_F32 - 1`` in
-f32); the tasks (a chunk on a
-record) run in parallel (numba prange, each thread a contiguous block of them, in a
+f32); the tasks (a chunk on a record) run in parallel (numba prange, each thread a contiguous block of them, in a
 small parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
 compilation of the whole loop took 1.4-2.3 times as long, ``bench/bench_compile.py``),
 and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
@@ -113,8 +112,7 @@ def chunk_bounds(n, threads=1, width=CHUNK, vector=VECTOR):
     """Boundaries ``[n_chunks + 1]`` (int64) of the chunks that ``run_batch`` steps in
     parallel for ``n`` candidates: the population padded to whole vectors (``vector``
     lanes: ``VECTOR``, or ``VECTOR_F32`` for the f32 kernel; ``bounds[-1]`` is the
-    padded count), cut into as few chunks of at most
-    ``width`` as cover it, rounded up to a multiple of ``threads`` (every thread gets
+    padded count), cut into as few chunks of at most ``width`` as cover it, rounded up to a multiple of ``threads`` (every thread gets
     the same number of chunks, of widths within one vector of each other). A chunk's
     loops run over its own width, so no chunk is padded to ``CHUNK``; the last vector's
     padding costs less than stepping its candidates in the loop's scalar remainder
@@ -338,8 +336,7 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     module doc). ``precision``: "f64", or "f32" for the state and its arithmetic in
     single precision (``_single_precision``: the inputs are passed as float32, every
     literal is a float32 constant) with the accumulators' float32 sums over blocks of
-    ``F32_BLOCK`` steps added into a float64 buffer of their
-    own."""
+    ``F32_BLOCK`` steps added into a float64 buffer of their own."""
     if precision not in PRECISIONS:
         raise ValueError(f"precision {precision!r}: choose one of {', '.join(PRECISIONS)}")
     f32 = precision == "f32"

@@ -75,14 +75,18 @@ def _matrix(name, m, n):
 
 @dataclass(frozen=True)
 class Plant:
-    """M q'' + B q' + C q = F over ``dofs``; ``dof_units``: the unit of each q
-    ('m' or 'rad'); mass [t, t m, t m^2], damping [kN s/m ...], stiffness [kN/m ...]."""
+    """M q'' + B q' + mu + C q = F over ``dofs``; ``dof_units``: the unit of each q
+    ('m' or 'rad'); mass [t, t m, t m^2], damping [kN s/m ...], stiffness [kN/m ...].
+    ``memory`` (optional): a radiation memory term mu = c z [kN, kN m], z' = a z + b q'
+    (``optiride.hydro.radiation``), as (a [n_z, n_z], b [n_z, n], c [n, n_z]); its n_z
+    states follow the DOFs' in the state vector (none by default)."""
 
     dofs: tuple
     dof_units: tuple
     mass: tuple
     damping: tuple
     stiffness: tuple
+    memory: tuple = ()
 
     def __post_init__(self):
         n = len(self.dofs)
@@ -92,34 +96,60 @@ class Plant:
             object.__setattr__(self, name, _matrix(f"plant.{name}", getattr(self, name), n))
         if np.linalg.det(np.array(self.mass)) <= 0.0:
             raise ValueError("plant.mass must be non-singular (positive determinant)")
+        if self.memory:
+            try:
+                a, b, c = self.memory
+            except (TypeError, ValueError):
+                raise ValueError("plant.memory must be (a, b, c)") from None
+            nz = len(a)
+            mem = (_matrix("plant.memory a", a, nz),
+                   tuple(_floats(f"plant.memory b[{i}]", r, n) for i, r in enumerate(b)),
+                   tuple(_floats(f"plant.memory c[{i}]", r, nz) for i, r in enumerate(c)))
+            if len(mem[1]) != nz or len(mem[2]) != n:
+                raise ValueError(f"plant.memory: b must be {nz} x {n} and c {n} x {nz}")
+            object.__setattr__(self, "memory", mem)
 
     @property
     def n_dof(self):
         return len(self.dofs)
 
     @property
+    def n_memory(self):
+        """States of the radiation memory term (0 without one)."""
+        return len(self.memory[0]) if self.memory else 0
+
+    @property
     def n_states(self):
-        return 2 * len(self.dofs)
+        return 2 * len(self.dofs) + self.n_memory
 
     @property
     def state_names(self):
-        return tuple(s for d in self.dofs for s in (d, f"{d}_rate"))
+        return (tuple(s for d in self.dofs for s in (d, f"{d}_rate"))
+                + tuple(f"memory_{k}" for k in range(self.n_memory)))
 
     def state_space(self):
-        """Continuous (A [2n, 2n], B [2n, n]) with states (q_0, q_0', q_1, q_1', ...)
-        and inputs F; the inertia matrix is inverted here."""
+        """Continuous (A [n_states, n_states], B [n_states, n]) with states (q_0, q_0',
+        q_1, q_1', ..., then the memory term's z) and inputs F; the inertia matrix is
+        inverted here."""
         n = self.n_dof
+        ns = self.n_states
         minv = np.linalg.inv(np.array(self.mass))
         kq = minv @ np.array(self.stiffness)
         bq = minv @ np.array(self.damping)
-        a = np.zeros((2 * n, 2 * n))
-        b = np.zeros((2 * n, n))
+        a = np.zeros((ns, ns))
+        b = np.zeros((ns, n))
         for i in range(n):
             a[2 * i, 2 * i + 1] = 1.0
             for j in range(n):
                 a[2 * i + 1, 2 * j] = -kq[i, j]
                 a[2 * i + 1, 2 * j + 1] = -bq[i, j]
             b[2 * i + 1, :] = minv[i, :]
+        if self.n_memory:
+            ma, mb, mc = (np.array(x) for x in self.memory)
+            z = slice(2 * n, ns)
+            a[z, z] = ma
+            a[z, 1:2 * n:2] = mb                    # z' = a z + b q'
+            a[1:2 * n:2, z] = -minv @ mc            # q'' gets -M^-1 mu
         return a, b
 
     def position(self, dof):

@@ -1,9 +1,11 @@
-"""A strip-theory vessel in the batch simulator: the frozen-frequency model
+"""A strip-theory vessel in the batch simulator: the frozen-frequency or fitted model
 (``optiride.hydro.timedomain``) as a closed-loop layout and a prepared loop on one
 random-phase sea, so that the compiled kernel (``optiride.kernel``) steps it like the
 ferry, at any speed and heading, for heave-pitch or sway-roll.
 
-    plant     M + A(omega_freeze), B(omega_freeze), C of the chosen DOFs [t, kN]
+    plant     M + A(omega_freeze), B(omega_freeze), C of the chosen DOFs [t, kN]; for a
+              fitted model M + A_inf, B_inf, C and the memory term's states
+              (``Plant.memory``)
     outputs   each DOF's position (``<dof>`` [m or rad]), watched for divergence
     forces    the exciting force of each wave component (strip theory's RAO, N/m ->
               kN per m of amplitude), felt at its encounter frequency, at t_k and at
@@ -11,8 +13,9 @@ ferry, at any speed and heading, for heave-pitch or sway-roll.
     actuators and controllers: given by the caller (a roll fin for sway-roll, a foil
               for heave-pitch), as ``optiride.layout`` descriptions
 
-The radiation terms are frozen (seed 000's choice); ``model.approximations`` says so
-and the error of that choice is measured by ``timedomain.freezing_error``.
+The radiation terms are frozen (seed 000's choice) or fitted
+(``radiation="fitted"``); ``model.approximations`` says which, and
+``timedomain.freezing_error`` measures either against strip theory's RAO.
 """
 
 from __future__ import annotations
@@ -41,7 +44,7 @@ def position_outputs(plant):
 
 
 def strip_layout(model, actuators=(), controllers=(), metrics=None, pid=None):
-    """The layout of a frozen strip-theory model with optional actuators and their
+    """The layout of a strip-theory model (frozen or fitted) with optional actuators and their
     controllers; metrics default to each DOF's mean |q|, RMS and largest |q|."""
     from ..controllers import PIDStructure
 

@@ -256,9 +256,11 @@ def _roll_viscous(hull, w, speed, phi_a, b44_wave):
     return visc + wave_corr
 
 
-def coefficients(hull, omega_e, speed, roll_amplitude=DEFAULT_ROLL_AMPLITUDE):
+def coefficients(hull, omega_e, speed, roll_amplitude=DEFAULT_ROLL_AMPLITUDE,
+                 viscous_roll=True):
     """:class:`Coefficients` of ``hull`` at encounter frequencies ``omega_e`` [rad/s, > 0]
-    and ``speed`` [m/s]."""
+    and ``speed`` [m/s]; ``viscous_roll`` False: the potential-flow coefficients alone
+    (no Ikeda viscous roll damping, no speed correction of its wave part)."""
     w = np.atleast_1d(np.asarray(omega_e, float))
     if np.any(~np.isfinite(w)) or np.any(w <= 0):
         raise ValueError("omega_e: encounter frequencies must be finite and > 0 rad/s")
@@ -272,7 +274,8 @@ def coefficients(hull, omega_e, speed, roll_amplitude=DEFAULT_ROLL_AMPLITUDE):
         a2, b2, _, _ = _to_cog(sol, zg)
         ws = np.maximum(w[sl], SPEED_TERM_FLOOR * np.sqrt(G / hull.lpp))
         A[sl], B[sl] = _integrate(hull, *_with_submerged(hull, act, a2, b2, zg), ws, speed)
-    B[:, 2, 2] += _roll_viscous(hull, w, speed, roll_amplitude, B[:, 2, 2])
+    if viscous_roll:
+        B[:, 2, 2] += _roll_viscous(hull, w, speed, roll_amplitude, B[:, 2, 2])
     return Coefficients(w, A, B, mass_matrix(hull), stiffness_matrix(hull))
 
 

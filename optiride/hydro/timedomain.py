@@ -1,13 +1,23 @@
 """What a time-domain model needs from strip theory, and a linear time-domain check.
 
 :func:`time_domain_model` returns, for a hull, speed and heading, the mass, added mass,
-damping and stiffness matrices of the chosen DOFs with the radiation terms **frozen at
-one encounter frequency** (by default the encounter frequency of the sea's spectral
-peak: seed 000's choice for its ferry), and the exciting-force RAO of each DOF over wave
-frequency (complex, per metre of wave amplitude) with its encounter frequencies. The
-freezing is an approximation: :func:`freezing_error` measures it against the full
-frequency-dependent RAO (the spectral RMS of each DOF with the frozen matrices over the
-one with the frequency-dependent ones).
+damping and stiffness matrices of the chosen DOFs and the exciting-force RAO of each DOF
+over wave frequency (complex, per metre of wave amplitude) with its encounter
+frequencies, with the radiation terms either
+
+* ``radiation="frozen"`` (default): **frozen at one encounter frequency** (by default
+  the encounter frequency of the sea's spectral peak: seed 000's choice for its ferry),
+  or
+* ``radiation="fitted"``: **a state-space radiation model** (:mod:`optiride.hydro.radiation`:
+  Cummins' equation, the added mass and damping at the top of the band plus a memory
+  term fitted to strip theory's frequency dependence over the encounter frequencies of
+  the model's wave frequencies). The viscous roll damping (Ikeda), an equivalent
+  linear damping with no added mass to match, is not a radiation term: it stays frozen
+  at the peak encounter frequency.
+
+Either is an approximation: :func:`freezing_error` measures it against the full
+frequency-dependent RAO (the spectral RMS of each DOF with the model over the one with
+the frequency-dependent coefficients).
 
 :func:`simulate` runs the frozen model as a linear state-space system (python-control /
 scipy ``lsim``, exact for piecewise-linear input) in a random-phase sea, and
@@ -24,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from optiride.constants import G
+from optiride.hydro import radiation as rad
 from optiride.hydro import strip
 
 HEAVE_PITCH = ("heave", "pitch")
@@ -32,12 +43,15 @@ SWAY_ROLL = ("sway", "roll")
 
 @dataclass(frozen=True)
 class TimeDomainModel:
-    """Frozen-frequency linear model of ``dofs`` (names in ``strip.DOFS``).
+    """Linear model of ``dofs`` (names in ``strip.DOFS``).
 
-    ``mass``, ``added_mass``, ``damping``, ``stiffness`` [n, n] at ``omega_freeze``
-    [rad/s]; ``omega`` [n_w] wave frequencies [rad/s], ``omega_e`` [n_w] encounter
-    frequencies, ``force`` [n_w, n] complex exciting force per unit wave amplitude
-    (N/m, N m/m); ``speed`` [m/s], ``heading`` [rad]; ``approximations``."""
+    ``mass``, ``added_mass``, ``damping``, ``stiffness`` [n, n]: at ``omega_freeze``
+    [rad/s] when ``radiation`` is None (frozen), else at the top of the fitted band,
+    with the memory term ``radiation`` (:class:`optiride.hydro.radiation.RadiationFit`;
+    the viscous roll damping in ``damping`` frozen at ``omega_freeze``); ``omega`` [n_w]
+    wave frequencies [rad/s], ``omega_e`` [n_w] encounter frequencies, ``force`` [n_w,
+    n] complex exciting force per unit wave amplitude (N/m, N m/m); ``speed`` [m/s],
+    ``heading`` [rad]; ``approximations``."""
 
     dofs: tuple
     mass: np.ndarray
@@ -51,9 +65,14 @@ class TimeDomainModel:
     speed: float
     heading: float
     approximations: tuple
+    radiation: rad.RadiationFit | None = None
 
     def state_space(self):
-        """(A, B, C, D) of x = [eta, eta_dot]: x' = A x + B F, y = eta."""
+        """(A, B, C, D) of x = [eta, eta_dot] (and the memory term's states when fitted):
+        x' = A x + B F, y = eta."""
+        if self.radiation is not None:
+            return rad.state_space(self.mass, self.added_mass, self.damping,
+                                   self.stiffness, self.radiation)
         n = len(self.dofs)
         Minv = np.linalg.inv(self.mass + self.added_mass)
         A = np.block([[np.zeros((n, n)), np.eye(n)],
@@ -63,10 +82,16 @@ class TimeDomainModel:
         return A, B, C, np.zeros((n, n))
 
     def response(self, omega_e=None):
-        """Frozen-model RAO [n_w, n] (m/m, rad/m) at the model's encounter frequencies."""
+        """The model's RAO [n_w, n] (m/m, rad/m) at the model's encounter frequencies
+        (a component with omega_e < 0 is the conjugate wave at |omega_e|, as in
+        ``strip.raos``)."""
         we = np.abs(self.omega_e) if omega_e is None else np.asarray(omega_e)
-        Z = (-we[:, None, None] ** 2 * (self.mass + self.added_mass)
-             + 1j * we[:, None, None] * self.damping + self.stiffness)
+        if self.radiation is not None:
+            Z = rad.impedance(we, self.mass, self.added_mass, self.damping, self.stiffness,
+                              self.radiation)
+        else:
+            Z = (-we[:, None, None] ** 2 * (self.mass + self.added_mass)
+                 + 1j * we[:, None, None] * self.damping + self.stiffness)
         return np.linalg.solve(Z, self.force[..., None])[..., 0]
 
 
@@ -82,15 +107,24 @@ def peak_encounter_frequency(tp, speed, heading):
     return float(we)
 
 
+#: Encounter frequencies of a fitted radiation model's band.
+FIT_POINTS = 60
+
+
 def time_domain_model(hull, speed, heading, omega, dofs=HEAVE_PITCH, tp=None,
-                      omega_freeze=None, roll_amplitude=strip.DEFAULT_ROLL_AMPLITUDE):
-    """The frozen-frequency model of ``hull`` at ``speed`` [m/s], ``heading`` [rad] over
-    wave frequencies ``omega`` [rad/s]: radiation terms at ``omega_freeze`` or at the
-    encounter frequency of the peak period ``tp`` [s]. ``dofs``: ('heave', 'pitch') or
-    ('sway', 'roll')."""
+                      omega_freeze=None, roll_amplitude=strip.DEFAULT_ROLL_AMPLITUDE,
+                      radiation="frozen"):
+    """The linear model of ``hull`` at ``speed`` [m/s], ``heading`` [rad] over wave
+    frequencies ``omega`` [rad/s]. ``radiation``: "frozen" (radiation terms at
+    ``omega_freeze`` or at the encounter frequency of the peak period ``tp`` [s]) or
+    "fitted" (a state-space radiation model over the encounter frequencies of
+    ``omega``, :mod:`optiride.hydro.radiation`; the viscous roll damping frozen at that
+    frequency). ``dofs``: ('heave', 'pitch') or ('sway', 'roll')."""
     for d in dofs:
         if d not in strip.DOFS:
             raise ValueError(f"dofs: unknown DOF {d!r}; known: {strip.DOFS}")
+    if radiation not in ("frozen", "fitted"):
+        raise ValueError(f"radiation: 'frozen' or 'fitted', got {radiation!r}")
     if omega_freeze is None:
         if tp is None:
             raise ValueError("tp: give the peak period (or omega_freeze)")
@@ -101,11 +135,37 @@ def time_domain_model(hull, speed, heading, omega, dofs=HEAVE_PITCH, tp=None,
     co = strip.coefficients(hull, [omega_freeze], speed, roll_amplitude=roll_amplitude)
     r = strip.raos(hull, speed, [heading], omega, roll_amplitude=roll_amplitude)
     sel = np.ix_(idx, idx)
-    return TimeDomainModel(
-        tuple(dofs), co.mass[sel], co.added_mass[0][sel], co.damping[0][sel],
-        co.stiffness[sel], float(omega_freeze), np.asarray(omega, float), r.omega_e[0],
-        r.force[0][:, idx], float(speed), float(heading),
-        r.approximations + (f"radiation terms frozen at omega_e = {omega_freeze:.3f} rad/s",))
+    if radiation == "frozen":
+        return TimeDomainModel(
+            tuple(dofs), co.mass[sel], co.added_mass[0][sel], co.damping[0][sel],
+            co.stiffness[sel], float(omega_freeze), np.asarray(omega, float), r.omega_e[0],
+            r.force[0][:, idx], float(speed), float(heading),
+            r.approximations + (f"radiation terms frozen at omega_e = {omega_freeze:.3f} "
+                                f"rad/s",))
+    we = np.abs(r.omega_e[0])
+    # below STF's speed-term floor the theory is outside its range (strip.py)
+    lo = max(float(we.min()), strip.SPEED_TERM_FLOOR * np.sqrt(G / hull.lpp))
+    band = np.geomspace(lo, float(we.max()), FIT_POINTS)
+    pot = strip.coefficients(hull, band, speed, viscous_roll=False)
+    a_inf, b_inf, fit = rad.fit_radiation(band, pot.added_mass[:, idx][:, :, idx],
+                                          pot.damping[:, idx][:, :, idx])
+    notes = (f"radiation terms: state-space fit over omega_e {band[0]:.3f}-{band[-1]:.3f} "
+             f"rad/s (element orders {fit.orders.tolist()}, largest element error "
+             f"{fit.errors.max():.2%} of its largest value)",)
+    damping = b_inf.copy()
+    if "roll" in dofs:
+        k = dofs.index("roll")
+        pot0 = strip.coefficients(hull, [omega_freeze], speed, viscous_roll=False)
+        r4 = strip.DOFS.index("roll")
+        damping[k, k] += co.damping[0][r4, r4] - pot0.damping[0][r4, r4]
+        notes += (f"viscous roll damping (Ikeda, {np.rad2deg(roll_amplitude):g} deg) frozen "
+                  f"at omega_e = {omega_freeze:.3f} rad/s",)
+    model = TimeDomainModel(
+        tuple(dofs), co.mass[sel], a_inf, damping, co.stiffness[sel], float(omega_freeze),
+        np.asarray(omega, float), r.omega_e[0], r.force[0][:, idx], float(speed),
+        float(heading), r.approximations + notes, fit)
+    model.state_space()                       # a ValueError if the fit is unstable
+    return model
 
 
 def spectral_rms(model, spectrum_values, omega=None, rao=None):
@@ -118,10 +178,11 @@ def spectral_rms(model, spectrum_values, omega=None, rao=None):
     return np.sqrt(trap(integrand, w, axis=0))
 
 
-def freezing_error(hull, model, spectrum_values):
-    """Relative error per DOF of the frozen model's spectral RMS against the full
-    frequency-dependent strip-theory RAO's: rms_frozen / rms_full - 1."""
-    r = strip.raos(hull, model.speed, [model.heading], model.omega)
+def freezing_error(hull, model, spectrum_values, roll_amplitude=strip.DEFAULT_ROLL_AMPLITUDE):
+    """Relative error per DOF of the model's spectral RMS (frozen or fitted) against the
+    full frequency-dependent strip-theory RAO's: rms_model / rms_full - 1."""
+    r = strip.raos(hull, model.speed, [model.heading], model.omega,
+                   roll_amplitude=roll_amplitude)
     idx = [strip.DOFS.index(d) for d in model.dofs]
     full = spectral_rms(model, spectrum_values, rao=r.rao[0][:, idx])
     return spectral_rms(model, spectrum_values) / full - 1.0
@@ -165,6 +226,9 @@ def ferry_coefficients(model):
     pitch 1 of ``model.dofs``)."""
     if tuple(model.dofs) != HEAVE_PITCH:
         raise ValueError("dofs: ferry coefficients need the ('heave', 'pitch') model")
+    if model.radiation is not None:
+        raise ValueError("model: Table 1's coefficients are a frozen model's; give "
+                         "radiation='frozen'")
     t = 1e-3   # kg -> t and N -> kN
     out = {"m33": model.mass[0, 0] * t, "m55": model.mass[1, 1] * t}
     for name, arr in (("a", model.added_mass), ("b", model.damping), ("c", model.stiffness)):
@@ -176,14 +240,19 @@ def ferry_coefficients(model):
 
 
 def as_plant(model):
-    """The frozen model as the closed-loop description's hull plant
+    """The model as the closed-loop description's hull plant
     (:class:`optiride.layout.Plant`: M q'' + B q' + C q = F over the model's DOFs, in the
-    layout's tonnes and kN), M = rigid-body mass + frozen added mass."""
+    layout's tonnes and kN), M = rigid-body mass + the model's added mass (frozen, or
+    A_inf of a fitted model, whose memory term becomes the plant's ``memory``)."""
     from optiride.layout import Plant
 
     t = 1e-3   # kg -> t, N -> kN
     units = tuple(strip.DOF_UNITS[d] for d in model.dofs)
+    memory = ()
+    if model.radiation is not None:        # mu = c z [N] -> kN; z' = a z + b q'
+        fit = model.radiation
+        memory = (fit.a.tolist(), fit.b.tolist(), (fit.c * t).tolist())
     return Plant(dofs=tuple(model.dofs), dof_units=units,
                  mass=((model.mass + model.added_mass) * t).tolist(),
                  damping=(model.damping * t).tolist(),
-                 stiffness=(model.stiffness * t).tolist())
+                 stiffness=(model.stiffness * t).tolist(), memory=memory)
