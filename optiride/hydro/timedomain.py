@@ -206,6 +206,32 @@ def random_phase_force(model, spectrum_values, t, rng):
     return force, amp, phase
 
 
+def sea_at(model, amp, phase, t, x, depth=0.0):
+    """The realisation of :func:`random_phase_force` (component amplitudes ``amp`` [m]
+    and phases ``phase`` [rad] it returned) at a point x [m ahead of the c.o.g.] and
+    ``depth`` [m below the still water level] moving with the ship, on the centreline:
+    (elevation [m], vertical orbital velocity [m/s, up +], dynamic pressure head [m]),
+    each [n_t]. Linear deep-water waves (``optiride.wavekinematics``): a component's
+    elevation amp cos(omega_e t + phase - k x cos(beta)), k = omega^2 / g, with velocity
+    i omega and pressure head e^(-k depth) times it at depth (e^(-k depth) on the
+    velocity too). A component with omega_e < 0 is written at |omega_e| with the
+    conjugate, as the force is."""
+    if not (np.isfinite(depth) and depth >= 0.0):
+        raise ValueError(f"depth must be a finite number of metres >= 0, got {depth!r}")
+    w = model.omega
+    k = w**2 / G
+    we = model.omega_e
+    s = np.where(we < 0, -1.0, 1.0)
+    arg = np.abs(we)[None, :] * np.asarray(t, float)[:, None] \
+        + (s * (phase - k * x * np.cos(model.heading)))[None, :]
+    e = np.exp(1j * arg)
+    decay = np.exp(-k * depth)
+    eta = e.real @ amp
+    wvel = np.real(e @ (1j * s * w * decay * amp))
+    head = e.real @ (decay * amp)
+    return eta, wvel, head
+
+
 def simulate(model, spectrum_values, duration, dt, seed=0):
     """Responses [n_t, n] of the frozen model in a random-phase sea (``lsim``), times
     [n_t], and the realisation's own spectral variance per DOF (sum of |X_i|^2 / 2)."""
