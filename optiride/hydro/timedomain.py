@@ -8,10 +8,10 @@ frequencies, with the radiation terms either
 * ``radiation="frozen"`` (default): **frozen at one encounter frequency** (by default
   the encounter frequency of the sea's spectral peak: seed 000's choice for its ferry),
   or
-* ``radiation="fitted"``: **a state-space radiation model** (:mod:`optiride.hydro.radiation`:
-  Cummins' equation, the added mass and damping at the top of the band plus a memory
-  term fitted to strip theory's frequency dependence over the encounter frequencies of
-  the model's wave frequencies). The viscous roll damping (Ikeda), an equivalent
+* ``radiation="fitted"``: **a state-space radiation model**
+  (:mod:`optiride.hydro.radiation`: Cummins' equation, A_inf, B_inf and a memory term
+  fitted to strip theory's frequency-dependent coefficients over the encounter
+  frequencies of the model's wave frequencies). The viscous roll damping (Ikeda), an equivalent
   linear damping with no added mass to match, is not a radiation term: it stays frozen
   at the peak encounter frequency.
 
@@ -19,7 +19,7 @@ Either is an approximation: :func:`freezing_error` measures it against the full
 frequency-dependent RAO (the spectral RMS of each DOF with the model over the one with
 the frequency-dependent coefficients).
 
-:func:`simulate` runs the frozen model as a linear state-space system (python-control /
+:func:`simulate` runs the model as a linear state-space system (python-control /
 scipy ``lsim``, exact for piecewise-linear input) in a random-phase sea, and
 :func:`spectral_rms` gives the same model's RMS from the spectrum: the two must agree (a
 linear system's stationary variance is the integral of |H|^2 S).
@@ -46,8 +46,8 @@ class TimeDomainModel:
     """Linear model of ``dofs`` (names in ``strip.DOFS``).
 
     ``mass``, ``added_mass``, ``damping``, ``stiffness`` [n, n]: at ``omega_freeze``
-    [rad/s] when ``radiation`` is None (frozen), else at the top of the fitted band,
-    with the memory term ``radiation`` (:class:`optiride.hydro.radiation.RadiationFit`;
+    [rad/s] when ``radiation`` is None (frozen), else the fit's A_inf and B_inf, with
+    the memory term ``radiation`` (:class:`optiride.hydro.radiation.RadiationFit`;
     the viscous roll damping in ``damping`` frozen at ``omega_freeze``); ``omega`` [n_w]
     wave frequencies [rad/s], ``omega_e`` [n_w] encounter frequencies, ``force`` [n_w,
     n] complex exciting force per unit wave amplitude (N/m, N m/m); ``speed`` [m/s],
@@ -233,7 +233,7 @@ def sea_at(model, amp, phase, t, x, depth=0.0):
 
 
 def simulate(model, spectrum_values, duration, dt, seed=0):
-    """Responses [n_t, n] of the frozen model in a random-phase sea (``lsim``), times
+    """Responses [n_t, n] of the model in a random-phase sea (``lsim``), times
     [n_t], and the realisation's own spectral variance per DOF (sum of |X_i|^2 / 2)."""
     from scipy.signal import StateSpace, lsim
 
