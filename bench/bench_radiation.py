@@ -19,6 +19,12 @@ Sway has no restoring and drifts in the time domain: its lsim figure is not a
 stationary check. Also the build time of each model (best of ``--repeat``) and the fit's
 element orders and errors.
 
+``coverage``: where the fit works. For each hull, speed and heading of ``COVERAGE``
+(JONSWAP of the given Hs and Tp, 200 wave frequencies from 0.25 rad/s to 1.6 rad/s for
+Tp >= 10 s, else to 2.2 rad/s), heave-pitch and sway-roll: the model's spectral RMS
+over strip theory's, frozen and fitted, or the reason a model was refused (an
+unstable fit, an element's fit more than ``timedomain.FIT_REFUSE`` off).
+
     python bench/bench_radiation.py [--repeat N] [--json] [--save FILE]
 """
 
@@ -76,6 +82,38 @@ def case(hull, dofs, heading_deg, repeat):
     return out
 
 
+COVERAGE = (("kcs", 15, 180, 11.4, 7), ("kcs", 22, 120, 11.4, 7), ("kcs", 18, 90, 11.4, 7),
+            ("kcs", 18, 60, 11.4, 7), ("kcs", 18, 30, 11.4, 7), ("kcs-lines", 18, 150, 11.4, 7),
+            ("kcs-offsets", 18, 150, 11.4, 7), ("ferry110", 40, 180, 8.0, 3),
+            ("ferry110", 30, 135, 8.0, 3), ("ferry110", 20, 150, 8.0, 3),
+            ("series60-50m", 15, 180, 6.0, 2), ("series60-50m", 10, 90, 6.0, 2))
+
+
+def coverage():
+    """The frozen and fitted models' RMS over strip theory's (- 1) for ``COVERAGE``."""
+    from optiride.hydro import timedomain as td
+    from optiride.hydro.hull import load_hull
+    from optiride.waves import jonswap
+
+    rows = []
+    for name, kn, hd, tp, hs in COVERAGE:
+        hull = load_hull(name)
+        om = np.linspace(0.25, 1.6 if tp >= 10 else 2.2, 200)
+        S = jonswap(om, hs, tp)
+        for dofs in (td.HEAVE_PITCH, td.SWAY_ROLL):
+            row = {"hull": name, "speed_kn": kn, "heading_deg": hd, "hs_m": hs, "tp_s": tp,
+                   "dofs": list(dofs)}
+            for kind in ("frozen", "fitted"):
+                try:
+                    m = td.time_domain_model(hull, kn * KN, np.deg2rad(hd), om, dofs=dofs,
+                                             tp=tp, radiation=kind)
+                    row[kind] = td.freezing_error(hull, m, S).tolist()
+                except ValueError as exc:
+                    row[kind] = f"refused: {exc}"
+            rows.append(row)
+    return rows
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
@@ -89,6 +127,7 @@ def main(argv=None):
     res = {"date_utc": now_iso(), "git_revision": git_revision(), "versions": versions(),
            "load_average_1min_start": os.getloadavg()[0],
            "cases": [case(hull, d, h, a.repeat) for d, h in CASES],
+           "coverage": coverage(),
            "load_average_1min_end": os.getloadavg()[0]}
     text = json.dumps(res, indent=2)
     if a.save:
@@ -106,6 +145,11 @@ def main(argv=None):
             if "kernel" in r:
                 line += f", kernel {_pct(r['kernel'])}"
             print(line)
+    print("coverage: model RMS over strip theory's - 1, frozen | fitted")
+    for r in res["coverage"]:
+        print(f"  {r['hull']:13s} {r['speed_kn']:3d} kn {r['heading_deg']:4g} deg "
+              f"{'-'.join(r['dofs']):11s} " + " | ".join(
+                  _pct(r[k]) if isinstance(r[k], list) else r[k][:70] for k in ("frozen", "fitted")))
 
 
 def _pct(values):

@@ -171,3 +171,30 @@ def test_kernel_steps_the_fitted_model_to_strip_theory_rao(kcs, sea):
     for name, w in zip(m.dofs, want):
         unit = "m" if name == "heave" else "rad"
         assert metrics[f"{name}_rms_{unit}"][0, 0] == pytest.approx(w, rel=0.03), name
+
+
+def test_viscous_roll_damping_is_frozen_at_the_roll_resonance():
+    """The Series 60 50 m hull at 15 kn in head seas (JONSWAP Hs 2 m, Tp 6 s): with the
+    viscous roll damping frozen at the largest roll RAO's encounter frequency, the
+    fitted sway-roll model's RMS is within 1 % of strip theory's (measured -0.5 %);
+    frozen at the sea's peak instead (omega_freeze) it is several per cent off
+    (measured +14 % roll), as the frozen model is (+12 % / +16 %)."""
+    hull = load_hull("series60-50m")
+    om = np.linspace(0.25, 2.2, 200)
+    S = jonswap(om, 2.0, 6.0)
+    m = td.time_domain_model(hull, 15 * KN, np.pi, om, dofs=td.SWAY_ROLL, radiation="fitted")
+    assert np.all(np.abs(td.freezing_error(hull, m, S)) < 0.01)
+    peak = td.peak_encounter_frequency(6.0, 15 * KN, np.pi)
+    at_peak = td.time_domain_model(hull, 15 * KN, np.pi, om, dofs=td.SWAY_ROLL,
+                                   omega_freeze=peak, radiation="fitted")
+    assert abs(td.freezing_error(hull, at_peak, S)[1]) > 0.05
+    assert any("viscous roll damping" in a for a in m.approximations)
+
+
+def test_a_poor_fit_is_refused_with_the_reason():
+    """The ferry at 40 kn in head seas (Fn 0.63): an element's fit is 16 % off over the
+    band, so the fitted model is refused and the frozen one named."""
+    hull = load_hull("ferry110")
+    om = np.linspace(0.25, 2.2, 200)
+    with pytest.raises(ValueError, match="radiation fit.*frozen"):
+        td.time_domain_model(hull, 40 * KN, np.pi, om, radiation="fitted")

@@ -214,8 +214,8 @@ def state_space(mass, a_inf, b_inf, stiffness, fit):
     # a DOF without restoring (sway) has a pole at 0: marginal, not unstable
     if np.any(eig.real > 1e-9 * max(1.0, float(np.abs(eig).max()))):
         raise ValueError(f"radiation fit: the fitted model is unstable (largest real part "
-                         f"of its poles {eig.real.max():.3g} 1/s); give a wider band or "
-                         f"a tighter tol")
+                         f"of its poles {eig.real.max():.3g} 1/s): use the frozen model "
+                         f"(radiation='frozen') or another wave-frequency grid")
     return A, B, C, np.zeros((n, n))
 
 

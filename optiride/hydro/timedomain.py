@@ -12,8 +12,8 @@ frequencies, with the radiation terms either
   (:mod:`optiride.hydro.radiation`: Cummins' equation, A_inf, B_inf and a memory term
   fitted to strip theory's frequency-dependent coefficients over the encounter
   frequencies of the model's wave frequencies). The viscous roll damping (Ikeda), an equivalent
-  linear damping with no added mass to match, is not a radiation term: it stays frozen
-  at the peak encounter frequency.
+  linear damping with no added mass to match, is not a radiation term: it stays frozen,
+  at the roll resonance (the largest roll RAO on the grid).
 
 Either is an approximation: :func:`freezing_error` measures it against the full
 frequency-dependent RAO (the spectral RMS of each DOF with the model over the one with
@@ -48,7 +48,8 @@ class TimeDomainModel:
     ``mass``, ``added_mass``, ``damping``, ``stiffness`` [n, n]: at ``omega_freeze``
     [rad/s] when ``radiation`` is None (frozen), else the fit's A_inf and B_inf, with
     the memory term ``radiation`` (:class:`optiride.hydro.radiation.RadiationFit`;
-    the viscous roll damping in ``damping`` frozen at ``omega_freeze``); ``omega`` [n_w]
+    the viscous roll damping in ``damping`` frozen at ``omega_freeze``, NaN without
+    roll); ``omega`` [n_w]
     wave frequencies [rad/s], ``omega_e`` [n_w] encounter frequencies, ``force`` [n_w,
     n] complex exciting force per unit wave amplitude (N/m, N m/m); ``speed`` [m/s],
     ``heading`` [rad]; ``approximations``."""
@@ -109,6 +110,11 @@ def peak_encounter_frequency(tp, speed, heading):
 
 #: Encounter frequencies of a fitted radiation model's band.
 FIT_POINTS = 60
+#: A fitted model is refused when an element's fit is further off than this over the
+#: band (relative to its largest value): the 2-6th order fits of the KCS, the Series 60
+#: hull and the ferry up to 30 kn stay within 3.2 % (bench/bench_radiation.py); the
+#: ferry at 40 kn in head seas (Fn 0.63) is 16 % off, its RMS then 10-12 %.
+FIT_REFUSE = 0.05
 
 
 def time_domain_model(hull, speed, heading, omega, dofs=HEAVE_PITCH, tp=None,
@@ -118,13 +124,17 @@ def time_domain_model(hull, speed, heading, omega, dofs=HEAVE_PITCH, tp=None,
     frequencies ``omega`` [rad/s]. ``radiation``: "frozen" (radiation terms at
     ``omega_freeze`` or at the encounter frequency of the peak period ``tp`` [s]) or
     "fitted" (a state-space radiation model over the encounter frequencies of
-    ``omega``, :mod:`optiride.hydro.radiation`; the viscous roll damping frozen at that
-    frequency). ``dofs``: ('heave', 'pitch') or ('sway', 'roll')."""
+    ``omega``, :mod:`optiride.hydro.radiation`; the viscous roll damping frozen at
+    ``omega_freeze`` or at the largest roll RAO's encounter frequency; ``tp`` not
+    needed). ``dofs``: ('heave', 'pitch') or ('sway', 'roll')."""
     for d in dofs:
         if d not in strip.DOFS:
             raise ValueError(f"dofs: unknown DOF {d!r}; known: {strip.DOFS}")
     if radiation not in ("frozen", "fitted"):
         raise ValueError(f"radiation: 'frozen' or 'fitted', got {radiation!r}")
+    if radiation == "fitted":
+        return _fitted_model(hull, speed, heading, omega, tuple(dofs), omega_freeze,
+                             roll_amplitude)
     if omega_freeze is None:
         if tp is None:
             raise ValueError("tp: give the peak period (or omega_freeze)")
@@ -135,13 +145,24 @@ def time_domain_model(hull, speed, heading, omega, dofs=HEAVE_PITCH, tp=None,
     co = strip.coefficients(hull, [omega_freeze], speed, roll_amplitude=roll_amplitude)
     r = strip.raos(hull, speed, [heading], omega, roll_amplitude=roll_amplitude)
     sel = np.ix_(idx, idx)
-    if radiation == "frozen":
-        return TimeDomainModel(
-            tuple(dofs), co.mass[sel], co.added_mass[0][sel], co.damping[0][sel],
-            co.stiffness[sel], float(omega_freeze), np.asarray(omega, float), r.omega_e[0],
-            r.force[0][:, idx], float(speed), float(heading),
-            r.approximations + (f"radiation terms frozen at omega_e = {omega_freeze:.3f} "
-                                f"rad/s",))
+    return TimeDomainModel(
+        tuple(dofs), co.mass[sel], co.added_mass[0][sel], co.damping[0][sel],
+        co.stiffness[sel], float(omega_freeze), np.asarray(omega, float), r.omega_e[0],
+        r.force[0][:, idx], float(speed), float(heading),
+        r.approximations + (f"radiation terms frozen at omega_e = {omega_freeze:.3f} rad/s",))
+
+
+def _fitted_model(hull, speed, heading, omega, dofs, omega_freeze, roll_amplitude):
+    """:func:`time_domain_model` with ``radiation="fitted"``: the radiation terms fitted
+    over the band of the encounter frequencies of ``omega`` (:mod:`radiation`), the
+    viscous roll damping frozen at ``omega_freeze`` or, by default, at the encounter
+    frequency of the largest roll RAO on the grid (the roll resonance when the grid
+    holds it: an equivalent linear damping matters where the roll is resonant; frozen
+    at the sea's peak it put the roll RMS 10-14 % off for the ferry and the Series 60
+    hull, 2-3 % at the resonance). ``omega_freeze`` is NaN without roll."""
+    idx = [strip.DOFS.index(d) for d in dofs]
+    sel = np.ix_(idx, idx)
+    r = strip.raos(hull, speed, [heading], omega, roll_amplitude=roll_amplitude)
     we = np.abs(r.omega_e[0])
     # below STF's speed-term floor the theory is outside its range (strip.py)
     lo = max(float(we.min()), strip.SPEED_TERM_FLOOR * np.sqrt(G / hull.lpp))
@@ -149,19 +170,33 @@ def time_domain_model(hull, speed, heading, omega, dofs=HEAVE_PITCH, tp=None,
     pot = strip.coefficients(hull, band, speed, viscous_roll=False)
     a_inf, b_inf, fit = rad.fit_radiation(band, pot.added_mass[:, idx][:, :, idx],
                                           pot.damping[:, idx][:, :, idx])
+    if fit.errors.max() > FIT_REFUSE:
+        raise ValueError(f"radiation fit: an element's fit is {fit.errors.max():.1%} of its "
+                         f"largest value off over omega_e {band[0]:.3f}-{band[-1]:.3f} rad/s "
+                         f"(more than {FIT_REFUSE:.0%}): use the frozen model "
+                         f"(radiation='frozen')")
     notes = (f"radiation terms: state-space fit over omega_e {band[0]:.3f}-{band[-1]:.3f} "
              f"rad/s (element orders {fit.orders.tolist()}, largest element error "
              f"{fit.errors.max():.2%} of its largest value)",)
     damping = b_inf.copy()
+    w_visc = float("nan")
     if "roll" in dofs:
-        k = dofs.index("roll")
-        pot0 = strip.coefficients(hull, [omega_freeze], speed, viscous_roll=False)
         r4 = strip.DOFS.index("roll")
-        damping[k, k] += co.damping[0][r4, r4] - pot0.damping[0][r4, r4]
+        if omega_freeze is None:
+            w_visc = float(we[np.argmax(np.abs(r.rao[0][:, r4]))])
+        else:
+            w_visc = float(omega_freeze)
+            if not w_visc > 0:
+                raise ValueError(f"omega_freeze: must be > 0 rad/s, got {omega_freeze!r}")
+        full = strip.coefficients(hull, [w_visc], speed, roll_amplitude=roll_amplitude)
+        pot0 = strip.coefficients(hull, [w_visc], speed, viscous_roll=False)
+        k = dofs.index("roll")
+        damping[k, k] += full.damping[0][r4, r4] - pot0.damping[0][r4, r4]
         notes += (f"viscous roll damping (Ikeda, {np.rad2deg(roll_amplitude):g} deg) frozen "
-                  f"at omega_e = {omega_freeze:.3f} rad/s",)
+                  f"at omega_e = {w_visc:.3f} rad/s",)
     model = TimeDomainModel(
-        tuple(dofs), co.mass[sel], a_inf, damping, co.stiffness[sel], float(omega_freeze),
+        dofs, strip.mass_matrix(hull)[sel], a_inf, damping, strip.stiffness_matrix(hull)[sel],
+        w_visc,
         np.asarray(omega, float), r.omega_e[0], r.force[0][:, idx], float(speed),
         float(heading), r.approximations + notes, fit)
     model.state_space()                       # a ValueError if the fit is unstable
