@@ -214,6 +214,10 @@ def _problem_settings(p):
     s.add_argument("--precision", type=_choice("precision", ("f64", "f32")), default="f64",
                    help="the generations' kernel arithmetic: f64 (default) or f32 (state "
                         "in single precision; the front is re-scored in f64)")
+    s.add_argument("--strip-hull", metavar="HULL", default=None,
+                   help="hull coefficients and wave forces from strip theory on HULL (a "
+                        "built-in hull such as ferry110, or a hull file) at the problem's "
+                        "one speed and sea state, in place of the vessel's (paper problem)")
     _roll_settings(p)
 
 
@@ -504,7 +508,9 @@ def _problem_from_args(a):
                         duration_s=a.duration, transient_s=a.transient, dt_s=a.dt,
                         objectives=objectives, bounds=dict(a.bound),
                         vessel_file=a.vessel, n_jobs=a.n_jobs,
-                        precision=getattr(a, "precision", "f64"))
+                        precision=getattr(a, "precision", "f64"),
+                        **({"strip_hull": a.strip_hull}
+                           if getattr(a, "strip_hull", None) is not None else {}))
 
 
 def _roll_problem_from_args(a):

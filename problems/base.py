@@ -250,6 +250,39 @@ def load_problem_vessel(vessel_file):
                          else f"vessel file {vessel_file}: {text}") from None
 
 
+def _strip_hull_name(hull):
+    """A built-in hull's name as given, a hull file's path resolved (``ValueError``
+    naming the field if it is neither)."""
+    from optiride.hydro.hull import BUILTIN_HULLS
+
+    name = str(hull)
+    if name in BUILTIN_HULLS:
+        return name
+    path = Path(name)
+    if not path.is_file():
+        raise ValueError(f"strip_hull: {name!r} is neither a built-in hull "
+                         f"({', '.join(sorted(BUILTIN_HULLS))}) nor a hull file")
+    return str(path.resolve())
+
+
+def _strip_theory_vessel(vessel, hull, groups, heading_deg, spectrum):
+    """The problem's vessel with its hull from strip theory on ``hull`` at the problem's
+    one condition group (strip theory gives a hull per speed; the frozen frequency is
+    the sea's peak encounter frequency, so one sea state too)."""
+    from optiride.conditions import SeaCondition
+    from optiride.hydro.ferry import strip_theory_ferry
+
+    distinct = sorted({(float(s), n) for s, n in groups}, key=str)
+    if len(distinct) != 1:
+        raise ValueError(f"strip_hull: strip theory gives the hull at one speed and sea "
+                         f"state; this problem has {len(distinct)} condition groups "
+                         f"({', '.join(f'{s:g} kn SSN {n}' for s, n in distinct)})")
+    speed, ssn = distinct[0]
+    cond = SeaCondition(speed_kn=speed, ssn=ssn, heading_deg=float(heading_deg),
+                        spectrum=spectrum)
+    return strip_theory_ferry(vessel, cond, hull=hull)
+
+
 class RideControlProblem(Problem):
     """A vectorised pymoo problem over a list of condition groups.
 
@@ -262,7 +295,11 @@ class RideControlProblem(Problem):
     recorded in ``config["pid"]``. objectives: ``ObjectiveSettings`` or its dict; bounds: {name: (lo, hi)}
     overriding ``DEFAULT_BOUNDS``; hv_reference: reference point of the hypervolume in
     objective units (default: 100 % MSI or 2 x the fixed-actuator MSDV, cavitation 1,
-    effort 1); vessel_file: None for the default ferry; precision: the arithmetic of the
+    effort 1); vessel_file: None for the default ferry; strip_hull: None, or a hull (a
+    built-in name such as ``ferry110``, or a hull file) whose strip theory replaces the
+    vessel's hull coefficients and wave forces at the problem's one speed, sea state and
+    heading (``optiride.hydro.ferry.strip_theory_ferry``, radiation frozen at the peak
+    encounter frequency; recorded in ``config``); precision: the arithmetic of the
     generations' kernel, "f64" (default) or "f32" (recorded in ``config`` when not f64:
     it steers the search; the front is always re-scored in f64, ``f64_objectives``). n_jobs (threads of the batch
     simulator) and ``backend`` (an ``optiride.parallel`` back-end, set as an attribute)
@@ -275,7 +312,7 @@ class RideControlProblem(Problem):
                  transient_s=100.0, heading_deg=180.0, dt_s=None, spectrum="bretschneider",
                  sea_method="spectrum", objectives=None, bounds=None, hv_reference=None,
                  vessel_file=None, n_jobs=1, controllers="wva-pid", precision="f64",
-                 design=()):
+                 design=(), strip_hull=None):
         from optiride.kernel import PRECISIONS
         from optiride.simulate import DEFAULT_DT
 
@@ -296,6 +333,10 @@ class RideControlProblem(Problem):
         if dt_s * 10 > duration_s:   # duration_s is the scored record, after the transient
             raise ValueError(f"dt_s={dt_s} is too coarse for {duration_s} s of record")
         self.vessel = load_problem_vessel(vessel_file)
+        if strip_hull is not None:
+            strip_hull = _strip_hull_name(strip_hull)
+            self.vessel = _strip_theory_vessel(self.vessel, strip_hull, groups, heading_deg,
+                                               spectrum)
         from optiride.heave_pitch import vessel_layout
 
         self.controllers = controllers
@@ -349,6 +390,8 @@ class RideControlProblem(Problem):
             self.config["design"] = [list(d) for d in self.design]
         if precision != "f64":             # the generations' arithmetic: it steers the search
             self.config["precision"] = precision
+        if strip_hull is not None:         # recorded only when strip theory gives the hull
+            self.config["strip_hull"] = strip_hull
         xl, xu = self.space.limits()
         super().__init__(n_var=self.space.n_var, n_obj=n_obj, n_ieq_constr=3, xl=xl, xu=xu,
                          elementwise=False)
@@ -407,7 +450,7 @@ class RideControlProblem(Problem):
                                          "heading_deg", "dt_s", "spectrum", "sea_method",
                                          "objectives", "hv_reference",
                                          "vessel_file")}
-        for key in ("controllers", "precision"):
+        for key in ("controllers", "precision", "strip_hull"):
             if key in config:
                 kwargs[key] = config[key]
         if "design" in config:

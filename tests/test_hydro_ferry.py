@@ -84,3 +84,60 @@ def test_seeds_of_one_grid_share_the_force_solve_and_variants_do_not(ferry30):
     np.testing.assert_allclose(h1, ref.force[0, :, 1] * 1e-3, rtol=1e-12)
     other = dataclasses.replace(ferry30, strip_hull=load_hull("series60-50m"))
     assert np.max(np.abs(other.wave_force_gains(a, 30.0)[0] - h1)) > 0.5 * np.max(np.abs(h1))
+
+
+# -- the ferry problems on strip theory (strip_hull, --strip-hull) --------------------
+FAST = dict(duration_s=60.0, transient_s=10.0, n_seeds=1)
+
+
+def test_a_problem_on_strip_theory_is_the_strip_theory_ferry():
+    """make_problem("paper", strip_hull="ferry110"): the problem's vessel is strip
+    theory's ferry at 40 kn SSN 5 head seas, its config records the hull and rebuilds the
+    same problem, and its objectives are those of a simulator built on
+    strip_theory_ferry directly (truth: that function, tested above against strip
+    theory's RAO) and not the assumed hull's."""
+    from optiride.hydro.ferry import StripTheoryFerry
+    from optiride.problems import make_problem, problem_from_config
+
+    p = make_problem("paper", strip_hull="ferry110", **FAST)
+    assert isinstance(p.vessel, StripTheoryFerry) and p.config["strip_hull"] == "ferry110"
+    assert problem_from_config(p.config).config == p.config
+    assert "strip_hull" not in make_problem("paper", **FAST).config     # default: as before
+    rng = np.random.default_rng(2)
+    X = rng.uniform(p.xl, p.xu, size=(8, p.n_var))
+    g = p.space.to_gains(X)
+    F, _, _ = p.score(p.simulate(g))
+    direct = strip_theory_ferry(default_vessel(), SeaCondition(40.0, 5, heading_deg=180.0))
+    F_direct, _, _ = p.score(p.simulate(g, vessel=direct))
+    np.testing.assert_allclose(F, F_direct, rtol=1e-12)
+    assumed = make_problem("paper", **FAST)
+    F_assumed, _, _ = assumed.score(assumed.simulate(g))
+    assert not np.allclose(F[:, 0], F_assumed[:, 0], rtol=1e-3)
+
+
+def test_strip_hull_needs_one_condition_group_and_a_hull():
+    from optiride.problems import make_problem
+
+    with pytest.raises(ValueError, match="strip_hull.*9 condition groups"):
+        make_problem("grid", strip_hull="ferry110", **FAST)
+    with pytest.raises(ValueError, match="strip_hull.*neither a built-in hull"):
+        make_problem("paper", strip_hull="no-such-hull", **FAST)
+
+
+def test_run_on_strip_theory_from_the_command_line(tmp_path):
+    """optiride run --strip-hull ferry110 (in process): the run records the hull, its
+    approximations say strip theory, and inspect and resume rebuild the problem."""
+    import json
+
+    from optiride.cli import main
+
+    out = tmp_path / "run"
+    args = ["run", "--problem", "paper", "--pop", "8", "--gens", "2", "--duration", "40",
+            "--transient", "5", "--seeds", "1", "--validation-seeds", "0",
+            "--strip-hull", "ferry110", "--out", str(out)]
+    assert main(args) in (0, None)
+    record = json.loads((out / "run.json").read_text())
+    assert record["config"]["strip_hull"] == "ferry110"
+    assert any("strip theory" in a for a in record["approximations"])
+    assert main(["run", "--resume", str(out), "--gens", "3"]) in (0, None)
+    assert json.loads((out / "run.json").read_text())["n_gen"] == 3
