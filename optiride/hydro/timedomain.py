@@ -164,8 +164,14 @@ def _fitted_model(hull, speed, heading, omega, dofs, omega_freeze, roll_amplitud
     sel = np.ix_(idx, idx)
     r = strip.raos(hull, speed, [heading], omega, roll_amplitude=roll_amplitude)
     we = np.abs(r.omega_e[0])
-    # below STF's speed-term floor the theory is outside its range (strip.py)
-    lo = max(float(we.min()), strip.SPEED_TERM_FLOOR * np.sqrt(G / hull.lpp))
+    if "heave" in dofs or "pitch" in dofs:
+        # below STF's speed-term floor the theory is outside its range (strip.py)
+        lo = max(float(we.min()), strip.SPEED_TERM_FLOOR * np.sqrt(G / hull.lpp))
+    else:
+        # sway-roll has no speed terms: the fit is asked down to half the grid's lowest
+        # encounter frequency, so that sway's drift keeps its low-frequency damping
+        # (asked only down to the grid, the ferry's fit at 30 kn, 135 deg was unstable)
+        lo = max(0.5 * float(we.min()), strip.SECTION_FLOOR * np.sqrt(G / hull.lpp))
     band = np.geomspace(lo, float(we.max()), FIT_POINTS)
     pot = strip.coefficients(hull, band, speed, viscous_roll=False)
     a_inf, b_inf, fit = rad.fit_radiation(band, pot.added_mass[:, idx][:, :, idx],
