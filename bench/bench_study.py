@@ -198,12 +198,15 @@ def kernel_modes(rounds=4, n=1024):
                          / np.maximum(np.abs(F_full), 1e-300)))
     best = dict.fromkeys(kwargs, float("inf"))
     load0 = _load()
-    for _ in range(rounds):
-        for label in ("full", "search", "search_f32", "search_f32", "search", "full"):
-            time.sleep(0.05)
-            t0 = time.perf_counter()
-            sim.run(gains, n_jobs=-1, **kwargs[label])
-            best[label] = min(best[label], time.perf_counter() - t0)
+    # the two f64 modes in rounds of their own, then f32 against the f64 search mode
+    for order in (("full", "search", "search", "full"),
+                  ("search", "search_f32", "search_f32", "search")):
+        for _ in range(rounds):
+            for label in order:
+                time.sleep(0.05)
+                t0 = time.perf_counter()
+                sim.run(gains, n_jobs=-1, **kwargs[label])
+                best[label] = min(best[label], time.perf_counter() - t0)
     steps = sim.loops[0].n_steps
     rate = {k: n * steps / v for k, v in best.items()}
     return {"unit": "candidate-steps/s", "candidates": n, "steps": steps,
