@@ -509,8 +509,7 @@ def _problem_from_args(a):
                         objectives=objectives, bounds=dict(a.bound),
                         vessel_file=a.vessel, n_jobs=a.n_jobs,
                         precision=getattr(a, "precision", "f64"),
-                        **({"strip_hull": a.strip_hull}
-                           if getattr(a, "strip_hull", None) is not None else {}))
+                        strip_hull=getattr(a, "strip_hull", None))
 
 
 def _roll_problem_from_args(a):

@@ -82,7 +82,7 @@ def sea():
 def test_fitted_model_reproduces_the_frequency_dependent_rao(kcs, sea, dofs, heading_deg):
     """KCS at 18 kn, JONSWAP Hs 7 m Tp 11.4 s: the fitted model's spectral RMS within
     1 % of strip theory's frequency-dependent RAO's (measured: 0.3-0.6 % heave and
-    pitch, 0.07 % sway and roll); freezing at the peak misses heave and pitch by
+    pitch, under 0.1 % sway and roll); freezing at the peak misses heave and pitch by
     5.6-9.2 %."""
     om, S = sea
     beta = np.deg2rad(heading_deg)
