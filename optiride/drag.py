@@ -68,7 +68,8 @@ def drag_coefficients(area, cl_alpha, speed, a0=2.0 * math.pi, cd0=PROFILE_CD0,
 
 
 def added_resistance(lift, fraction, area, cl_alpha, speed, a0=2.0 * math.pi):
-    """D [kN] of a surface carrying ``lift`` [kN] with lift fraction ``fraction`` [-]."""
+    """D [kN] of a surface carrying ``lift`` [kN] with lift fraction ``fraction`` [-]
+    (floats, or arrays of samples: the same operations elementwise)."""
     dq, di = drag_coefficients(area, cl_alpha, speed, a0)
     return dq * fraction + di * lift * lift
 

@@ -266,8 +266,10 @@ def _metrics_from_histories(loop, hist, acts=None):
         if q in ("area", "rate_max"):
             return np.full(len(hs("h")), float(getattr(a, q)))
         if q in ("drag", "drag_power"):
-            d = np.array([added_resistance(v, f, a.area, a.cl_alpha, loop.speed, a.physics.a0)
-                          for v, f in zip(hs("lift"), hs("frac"))])
+            # over the whole record at once: the surface's drag constants (a root solve
+            # for its aspect ratio) are the same at every sample
+            d = added_resistance(hs("lift"), hs("frac"), a.area, a.cl_alpha, loop.speed,
+                                 a.physics.a0)
             return d if q == "drag" else d * loop.speed
         ph = a.physics
         if q == "stall" and ph.stall is None:
