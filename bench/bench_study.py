@@ -24,13 +24,14 @@ relative difference of its objectives from f64's.
 
 Lanes (``lanes``): for each population the chunks ``optiride.kernel.chunk_bounds``
 makes on this machine's cores: padded lanes (computed and thrown away: the population
-is padded to whole vectors of 8, the chunks have run-time widths) over lanes
+is padded to whole vectors of the host's width, ``vector``: 8 doubles with AVX-512, 4
+with AVX2; the chunks have run-time widths) over lanes
 (``lane_waste``), the chunk widths, and how much more the busiest thread steps than an
 even share (``thread_imbalance`` for one record, ``thread_imbalance_18_records`` for
 the grid's 18 in one call; numba's prange gives each thread a block of tasks).
 ``lane_waste_max_16_10000`` is the worst over populations 16..10 000, and
-``lane_waste_max_133_10000`` from 133 up (below 133 one vector's padding, at most 7
-lanes, is more than 5 %).
+``lane_waste_max_133_10000`` from 133 up (below 133 one 8-lane vector's padding, at
+most 7 lanes, is more than 5 %).
 
 Records (``stacking``): the grid problem's 18 sea records (9 conditions x 2
 realisations) of a generation of 100 candidates in one kernel call (the tasks of
@@ -87,7 +88,7 @@ def lanes(pop, threads=None):
     (default: all of numba's)."""
     import numba
 
-    from optiride.kernel import VECTOR, chunk_bounds
+    from optiride.kernel import chunk_bounds, vector_lanes
 
     threads = numba.config.NUMBA_NUM_THREADS if threads is None else threads
     b = chunk_bounds(pop, threads)
@@ -95,7 +96,7 @@ def lanes(pop, threads=None):
     lanes_ = int(b[-1])
     per_thread = [int(w.sum()) for w in np.array_split(widths, threads)]   # prange's blocks
     return {"population": pop, "threads": threads, "chunks": len(widths),
-            "chunk_widths": sorted({int(w) for w in widths}), "vector": VECTOR,
+            "chunk_widths": sorted({int(w) for w in widths}), "vector": vector_lanes("f64"),
             "lanes": lanes_, "padded_lanes": lanes_ - pop, "lane_waste": (lanes_ - pop) / lanes_,
             "busiest_thread_lanes": max(per_thread),
             "thread_imbalance": max(per_thread) / (lanes_ / threads) - 1.0,

@@ -28,8 +28,8 @@ and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
 ``task_table``; the caller pads ``gains`` to the last end).
 
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
-(``chunk_bounds``: at most ``VECTOR - 1`` padded lanes in all, ``VECTOR_F32 - 1`` in
-f32); the tasks (a chunk on a record) run in parallel (numba prange, each thread a contiguous block of them, in a
+(``chunk_bounds``: at most one vector's lanes less one padded in all, ``vector_lanes``:
+8 doubles or 16 floats with AVX-512, 4 or 8 with AVX2); the tasks (a chunk on a record) run in parallel (numba prange, each thread a contiguous block of them, in a
 small parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
 compilation of the whole loop took 1.4-2.3 times as long, ``bench/bench_compile.py``),
 and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
@@ -40,7 +40,7 @@ A layout with fewer metrics gets a kernel without their accumulators, and withou
 filter whose output no kept metric reduces (unless it records histories): the search
 mode of ``optiride.simulate.BatchSimulator.run(metrics=...)``. ``precision="f32"``
 generates the same loop in single precision (float32 inputs, buffer and constants),
-vectors of 16 lanes, with the accumulators summed in float32 over blocks of
+vectors twice as wide, with the accumulators summed in float32 over blocks of
 ``F32_BLOCK`` steps and the blocks in a float64 buffer of their own.
 A foil's arctan is ``optiride.actuators.atan`` (Cephes), which vectorises where libm's
 does not, in a pass of its own that takes its first branch for |v/U| <= 0.66 (in
@@ -49,6 +49,7 @@ practice always) and redoes the rare lanes beyond with the full function.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import math
@@ -92,26 +93,43 @@ def _prefer_512_bit_vectors():
         numba.config.CPU_FEATURES = features + ",-prefer-256-bit"
 
 
-#: Lanes of one vector register (8 doubles with AVX-512): every chunk is a whole number
-#: of vectors, the population padded to the next multiple (at most VECTOR - 1 lanes).
+#: Lanes of a 512-bit vector register (AVX-512): 8 doubles, 16 floats. Every chunk is a
+#: whole number of the host's vectors (``vector_lanes``), the population padded to the
+#: next multiple: a remainder narrower than a vector is stepped one lane at a time
+#: (LLVM's scalar epilogue), at about the cost of as many whole vectors.
 VECTOR = 8
-#: The f32 kernel's vector: 16 floats. Its chunks are whole multiples of 16: a
-#: remainder of 8 lanes would be stepped one lane at a time (LLVM's scalar epilogue),
-#: at about the cost of as many 16-lane vectors.
 VECTOR_F32 = 16
 #: Steps of the f32 kernel's float32 block sums before they go into float64.
 F32_BLOCK = 64
 
 
+@functools.lru_cache(maxsize=1)
+def register_bits():
+    """Width [bits] of the vectors the kernels are compiled to on this host: 512 with
+    AVX-512 (unless ``_prefer_512_bit_vectors`` is turned off, where LLVM keeps to 256),
+    256 with AVX or AVX2, else 128 (SSE, NEON). A property of the CPU, read once."""
+    import llvmlite.binding as llvm
+
+    features = llvm.get_host_cpu_features().flatten()
+    if "+avx512f" in features and os.environ.get("OPTIRIDE_NUMBA_512", "1") != "0" \
+            and not os.environ.get("NUMBA_CPU_FEATURES"):
+        return 512
+    return 256 if "+avx" in features else 128
+
+
 def vector_lanes(precision="f64"):
-    """Lanes of the kernel's vector in ``precision``: ``VECTOR`` (f64) or ``VECTOR_F32``."""
-    return VECTOR_F32 if precision == "f32" else VECTOR
+    """Lanes of one of the host's vectors in ``precision`` (``register_bits`` / 64 or /
+    32): 8 and 16 with AVX-512 (``VECTOR``, ``VECTOR_F32``), 4 and 8 with AVX2. For 100
+    candidates on an AVX2 host the f32 kernel steps 104 lanes instead of 112, and was
+    1.07x faster for it on the grid's search kernel (one side-by-side run)."""
+    return register_bits() // (32 if precision == "f32" else 64)
 
 
-def chunk_bounds(n, threads=1, width=CHUNK, vector=VECTOR):
+def chunk_bounds(n, threads=1, width=CHUNK, vector=None):
     """Boundaries ``[n_chunks + 1]`` (int64) of the chunks that ``run_batch`` steps in
     parallel for ``n`` candidates: the population padded to whole vectors (``vector``
-    lanes: ``VECTOR``, or ``VECTOR_F32`` for the f32 kernel; ``bounds[-1]`` is the
+    lanes; None: ``vector_lanes("f64")``, the f32 kernel's callers pass
+    ``vector_lanes("f32")``; ``bounds[-1]`` is the
     padded count), cut into as few chunks of at most ``width`` as cover it, rounded up to a multiple of ``threads`` (every thread gets
     the same number of chunks, of widths within one vector of each other). A chunk's
     loops run over its own width, so no chunk is padded to ``CHUNK``; the last vector's
@@ -119,6 +137,7 @@ def chunk_bounds(n, threads=1, width=CHUNK, vector=VECTOR):
     (bench/bench_study.py). Results do not depend on the chunking (each candidate is a
     lane of its own)."""
     n, threads = int(n), max(1, int(threads))
+    vector = vector_lanes("f64") if vector is None else int(vector)
     if n <= 0:
         return np.zeros(1, dtype=np.int64)
     groups = -(-n // vector)
@@ -127,12 +146,12 @@ def chunk_bounds(n, threads=1, width=CHUNK, vector=VECTOR):
     return ((np.arange(m + 1) * groups) // m * vector).astype(np.int64)
 
 
-def task_table(n, n_records, threads=1, width=CHUNK, vector=VECTOR):
+def task_table(n, n_records, threads=1, width=CHUNK, vector=None):
     """The kernel's tasks ``[n_tasks, 3]`` (int64: record, first row, end row) for ``n``
     candidates on ``n_records`` sea records: every record's chunks (``chunk_bounds``),
     record after record. numba gives each thread a contiguous block of tasks, so the
     threads share the records' chunks: for 100 candidates on 18 records (chunks of 48
-    and 56 lanes) each of two threads steps 9 x 104 lanes, where one call per record
+    and 56 lanes with AVX-512's 8-lane vectors) each of two threads steps 9 x 104 lanes, where one call per record
     would leave the 48-lane thread idle an eighth of the time."""
     bounds = chunk_bounds(n, threads, width, vector)
     m = bounds.size - 1
@@ -845,6 +864,7 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
     return module.run_batch
 
 
-__all__ = ["CHUNK", "F32_BLOCK", "PRECISIONS", "VECTOR", "VECTOR_F32", "chunk_bounds", "task_table",
+__all__ = ["CHUNK", "F32_BLOCK", "PRECISIONS", "VECTOR", "VECTOR_F32", "chunk_bounds",
+           "register_bits", "task_table",
            "generate_source", "get_kernel", "history_signals", "parameter_names",
            "parameter_values", "vector_lanes"]

@@ -52,10 +52,11 @@ def _check_count(name, value, allow_all=False):
                          f"got {value!r}")
 
 
-def split_population(n, n_parts, vector=kernel.VECTOR):
+def split_population(n, n_parts, vector=None):
     """Slices of ``range(n)`` in at most ``n_parts`` pieces, each a whole number of
-    the kernel's vectors (``vector`` lanes: ``kernel.VECTOR``, or ``kernel.VECTOR_F32``
-    for the f32 kernel; the last may be shorter)."""
+    the kernel's vectors (``vector`` lanes; None: ``kernel.vector_lanes("f64")``, the
+    f32 kernel's ``kernel.vector_lanes("f32")``; the last may be shorter)."""
+    vector = kernel.vector_lanes("f64") if vector is None else int(vector)
     n_parts = max(1, int(n_parts))
     per = max(1, math.ceil(n / n_parts))
     per = math.ceil(per / vector) * vector

@@ -81,8 +81,8 @@ def test_the_search_set_shares_the_full_sets_inputs(grid):
 
 
 def test_task_table_balances_the_records_on_the_threads():
-    # 100 candidates: chunks of 48 and 56 lanes; 18 records on 2 threads
-    t = kernel.task_table(100, 18, threads=2)
+    # 100 candidates in 8-lane vectors: chunks of 48 and 56 lanes; 18 records on 2 threads
+    t = kernel.task_table(100, 18, threads=2, vector=kernel.VECTOR)
     assert t.shape == (36, 3)
     half = len(t) // 2                 # numba gives each thread a contiguous block
     lanes = [int((t[:half, 2] - t[:half, 1]).sum()), int((t[half:, 2] - t[half:, 1]).sum())]

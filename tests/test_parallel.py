@@ -180,8 +180,10 @@ def test_split_population_uses_the_parts_it_is_given():
     assert len(split_population(8 * kernel.CHUNK, 4)) == 4
     assert len(split_population(8 * kernel.CHUNK, 8)) == 8
     # fewer candidates than parts x vector: whole vectors, so fewer parts
-    assert split_population(2 * kernel.VECTOR, 4) == [slice(0, kernel.VECTOR),
-                                                     slice(kernel.VECTOR, 2 * kernel.VECTOR)]
+    assert split_population(2 * kernel.VECTOR, 4, kernel.VECTOR) == [
+        slice(0, kernel.VECTOR), slice(kernel.VECTOR, 2 * kernel.VECTOR)]
+    v = kernel.vector_lanes("f64")           # the default: the host's vector
+    assert split_population(2 * v, 4) == [slice(0, v), slice(v, 2 * v)]
 
 
 # ---------------------------------------------------------------------------------------

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from optiride.conditions import SeaCondition
-from optiride.kernel import CHUNK, F32_BLOCK, VECTOR, VECTOR_F32, chunk_bounds, generate_source
+from optiride.kernel import (CHUNK, F32_BLOCK, VECTOR, VECTOR_F32, chunk_bounds, generate_source,
+                             register_bits, vector_lanes)
 from optiride.metrics import needed
 from optiride.problems import make_problem
 from optiride.simulate import numba_threads, run_kernel
@@ -145,7 +146,10 @@ def test_population_sizes_of_a_study_keep_both_cores_busy():
         b = chunk_bounds(n, 2)
         assert len(b) - 1 >= 2 and (len(b) - 1) % 2 == 0, n
         assert (b[-1] - n) / b[-1] <= (0.05 if n >= 133 else 7 / (n + 7)), n
-    assert chunk_bounds(100, 2)[-1] == 104 and chunk_bounds(64, 2).tolist() == [0, 32, 64]
+    assert chunk_bounds(100, 2, vector=VECTOR)[-1] == 104
+    assert chunk_bounds(64, 2, vector=VECTOR).tolist() == [0, 32, 64]
+    v = vector_lanes("f64")                 # the default: the host's vectors
+    assert chunk_bounds(100, 2)[-1] == -(-100 // v) * v
 
 
 @pytest.fixture(scope="module")
@@ -194,9 +198,10 @@ def _f32_error_ok(F64, F32, n_record):
     return np.abs(F32 - F64) <= tol
 
 
-def test_f32_kernel_steps_whole_16_lane_vectors(paper, loop, monkeypatch):
-    """The f32 kernel's default tasks are whole vectors of VECTOR_F32 lanes (an 8-lane
-    remainder would run in LLVM's scalar epilogue), the f64 kernel's of VECTOR."""
+def test_kernels_step_whole_vectors_of_the_host(paper, loop, monkeypatch):
+    """The f32 kernel's default tasks are whole vectors of ``vector_lanes("f32")`` lanes
+    (a narrower remainder would run in LLVM's scalar epilogue), the f64 kernel's of
+    ``vector_lanes("f64")``: 16 and 8 with AVX-512, 8 and 4 with AVX2."""
     from optiride import kernel, simulate
 
     seen = {}
@@ -216,8 +221,13 @@ def test_f32_kernel_steps_whole_16_lane_vectors(paper, loop, monkeypatch):
         for precision in ("f64", "f32"):
             simulate.run_kernel(loop, g, precision=precision)
     width = {p: t[:, 2] - t[:, 1] for p, t in seen.items()}
-    assert (width["f32"] % VECTOR_F32 == 0).all() and seen["f32"][-1, 2] == 112
-    assert (width["f64"] % VECTOR == 0).all() and seen["f64"][-1, 2] == 104
+    for precision in ("f32", "f64"):
+        v = vector_lanes(precision)
+        assert (width[precision] % v == 0).all()
+        assert seen[precision][-1, 2] == -(-100 // v) * v     # 100 padded to whole vectors
+    assert vector_lanes("f32") == 2 * vector_lanes("f64")
+    assert register_bits() in (128, 256, 512)
+    assert vector_lanes("f64") == register_bits() // 64
 
 
 def test_f32_metrics_are_bit_identical_whatever_the_chunking(paper, loop):
