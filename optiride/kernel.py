@@ -29,8 +29,9 @@ and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
 
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
 (``chunk_bounds``: at most one vector's lanes less one padded in all, ``vector_lanes``:
-8 doubles or 16 floats with AVX-512, 4 or 8 with AVX2); the tasks (a chunk on a record) run in parallel (numba prange, each thread a contiguous block of them, in a
-small parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
+8 doubles or 16 floats with AVX-512, 4 or 8 with AVX2); the tasks (a chunk on a record)
+run in parallel (numba prange, each thread a contiguous block of them, in a small
+parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
 compilation of the whole loop took 1.4-2.3 times as long, ``bench/bench_compile.py``),
 and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
 flat buffer with rows at compile-time offsets, so that it vectorises. Every operation
@@ -150,9 +151,9 @@ def task_table(n, n_records, threads=1, width=CHUNK, vector=None):
     """The kernel's tasks ``[n_tasks, 3]`` (int64: record, first row, end row) for ``n``
     candidates on ``n_records`` sea records: every record's chunks (``chunk_bounds``),
     record after record. numba gives each thread a contiguous block of tasks, so the
-    threads share the records' chunks: for 100 candidates on 18 records (chunks of 48
-    and 56 lanes with AVX-512's 8-lane vectors) each of two threads steps 9 x 104 lanes, where one call per record
-    would leave the 48-lane thread idle an eighth of the time."""
+    threads share the records' chunks: for 100 candidates on 18 records (in 8-lane
+    vectors, chunks of 48 and 56 lanes) each of two threads steps 9 x 104 lanes, where
+    one call per record would leave the 48-lane thread idle an eighth of the time."""
     bounds = chunk_bounds(n, threads, width, vector)
     m = bounds.size - 1
     t = np.empty((int(n_records) * m, 3), dtype=np.int64)

@@ -5,8 +5,9 @@ record; a :class:`LoopSet` holds a simulator's loops with their open-loop inputs
 run-time parameters stacked on a leading record axis (one :class:`LoopStack` per group
 of loops that share a layout and a record length), so that one call steps a whole
 generation on every record and the two threads share the records' chunks: a
-population whose chunks do not divide evenly among the threads (100 candidates: chunks
-of 48 and 56 lanes with 8-lane vectors) is then balanced over the records instead (``task_table``).
+population whose chunks do not divide evenly among the threads (100 candidates in
+8-lane vectors: chunks of 48 and 56 lanes) is then balanced over the records instead
+(``task_table``).
 
 The loops of a ``LoopSet`` keep their arrays as views of the stack, so the inputs are
 held once. It is a sequence of its loops (``len``, indexing, iteration): code that

@@ -226,8 +226,27 @@ def test_kernels_step_whole_vectors_of_the_host(paper, loop, monkeypatch):
         assert (width[precision] % v == 0).all()
         assert seen[precision][-1, 2] == -(-100 // v) * v     # 100 padded to whole vectors
     assert vector_lanes("f32") == 2 * vector_lanes("f64")
-    assert register_bits() in (128, 256, 512)
     assert vector_lanes("f64") == register_bits() // 64
+
+
+def test_register_width_follows_the_cpu_flags():
+    """``register_bits`` (read from LLVM's host features) against the operating
+    system's report of the CPU, /proc/cpuinfo's flags: 512 with avx512f (unless the
+    512-bit preference is turned off), 256 with avx, else 128."""
+    import os
+    from pathlib import Path
+
+    info = Path("/proc/cpuinfo")
+    if not info.is_file():
+        pytest.skip("no /proc/cpuinfo on this system")
+    flags = set()
+    for line in info.read_text().splitlines():
+        if line.startswith(("flags", "Features")):
+            flags |= set(line.split(":", 1)[1].split())
+    prefer_512 = (os.environ.get("OPTIRIDE_NUMBA_512", "1") != "0"
+                  and not os.environ.get("NUMBA_CPU_FEATURES"))
+    want = 512 if "avx512f" in flags and prefer_512 else 256 if "avx" in flags else 128
+    assert register_bits() == want, sorted(f for f in flags if f.startswith("avx"))
 
 
 def test_f32_metrics_are_bit_identical_whatever_the_chunking(paper, loop):
