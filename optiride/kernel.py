@@ -121,8 +121,9 @@ def register_bits():
 def vector_lanes(precision="f64"):
     """Lanes of one of the host's vectors in ``precision`` (``register_bits`` / 64 or /
     32): 8 and 16 with AVX-512 (``VECTOR``, ``VECTOR_F32``), 4 and 8 with AVX2. For 100
-    candidates on an AVX2 host the f32 kernel steps 104 lanes instead of 112, and was
-    1.07x faster for it on the grid's search kernel (one side-by-side run)."""
+    candidates on an AVX2 host the f32 kernel steps 104 lanes instead of 112 and the f64
+    kernel 100 instead of 104: a grid generation 1.11x and 1.03x faster for it
+    (bench/bench_chunking.py)."""
     return register_bits() // (32 if precision == "f32" else 64)
 
 
