@@ -1,19 +1,21 @@
-"""First-call cost of a layout's kernel: numba's compile of the generated source as
-optiride writes it (the step loop in a serial ``step_tasks``, called from a small
-``parallel=True`` wrapper ``run_batch`` whose ``prange`` runs over the tasks) beside the
-same loop compiled whole with ``parallel=True`` and its ``prange`` over the tasks (how
-the kernel was compiled before), and the serial loop alone (no wrapper: what the
-wrapper's compilation adds; it runs on one thread), in one process.
+"""First-call cost of a layout's kernel: numba's compile of the generated step loop as
+optiride runs it (the serial ``step_tasks``, on numba's threads through a function
+pointer from the one parallel wrapper of ``optiride.kernel_threads``, shared by every
+layout) beside the two forms it replaced, in one process: the same loop under a
+``parallel=True`` wrapper generated beside it and calling it directly (numba then
+compiles the loop again inside the wrapper's parallel region), and the loop compiled
+whole with ``parallel=True``, its ``prange`` over the tasks.
 
 For the ``paper`` and ``grid`` problems, the full-metric kernel and the search mode's
 (the problem's objective metrics), in f64: each variant is written to a module of its
 own in a fresh temporary folder (so neither numba's on-disk cache nor optiride's is
 used), compiled and called once on 100 candidates x 2 s of the problem's first sea
-record (``compile_s``: generation excluded, the one call included; the wrapped form
-first, so any first-compile cost in the process falls on it); then all are timed
-on the problem's full records for a generation of 100 candidates, rounds interleaved
-(``run_s``, best of ``--rounds``), and their accumulators compared
-(``max_abs_diff``: 0 means the same bits).
+record (``compile_s``: generation excluded, the one call included; the shared wrapper
+is compiled once per process and argument types, outside the cache too, and reported
+apart as ``threads_wrapper_compile_s``); then all are timed on the problem's full
+records for a generation of 100 candidates, rounds interleaved (``run_s``, best of
+``--rounds``), and their accumulators compared (``max_abs_diff``: 0 means the same
+bits).
 
     python bench/bench_compile.py [--json] [--rounds 3] [--save PATH]
 """
@@ -32,10 +34,23 @@ from pathlib import Path
 import numpy as np
 
 
+_ARGS = ("gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out, "
+         "diverged_out, hist")
+
+
+def _generated_wrapper_source(source):
+    """The step loop with a parallel wrapper generated beside it (the form before
+    ``optiride.kernel_threads``): ``run_batch`` calls ``step_tasks`` directly."""
+    return source + (
+        "\n\n@numba.njit(parallel=True, cache=True)\n"
+        f"def run_batch({_ARGS}, tasks):\n"
+        "    for c in numba.prange(tasks.shape[0]):\n"
+        f"        step_tasks({_ARGS}, tasks[c:c + 1])\n")
+
+
 def _parallel_source(source):
     """The same step loop compiled whole by numba's parallel back-end (no wrapper)."""
-    body = source[:source.index("@numba.njit(parallel=True, cache=True)")]
-    out = body.replace("@numba.njit(nogil=True, cache=True,", "@numba.njit(parallel=True, cache=True,")
+    out = source.replace("@numba.njit(nogil=True, cache=True,", "@numba.njit(parallel=True, cache=True,")
     out = out.replace("def step_tasks(", "def run_batch(")
     out = out.replace("for c in range(n_tasks):", "for c in numba.prange(n_tasks):")
     if "prange" not in out or "def run_batch(" not in out:
@@ -43,20 +58,41 @@ def _parallel_source(source):
     return out
 
 
-def _serial_source(source):
-    """The step loop alone, on one thread: what compiling the wrapper adds."""
-    body = source[:source.index("@numba.njit(parallel=True, cache=True)")]
-    return body.replace("def step_tasks(", "def run_batch(")
-
-
-def _load(source, folder, name):
+def _module(source, folder, name):
     path = Path(folder) / f"{name}.py"
     path.write_text(source.replace("cache=True", "cache=False"))
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
     spec.loader.exec_module(module)
-    return module.run_batch
+    return module
+
+
+def _load(source, folder, name):
+    return _module(source, folder, name).run_batch
+
+
+class _Threaded:
+    """optiride's form with the shared wrapper compiled here, outside numba's cache."""
+
+    def __init__(self, step, wrappers):
+        self.step, self.wrappers = step, wrappers
+
+    def __call__(self, *args):
+        import numba
+        from numba import types
+
+        from optiride import kernel_threads
+
+        sig = numba.void(*(numba.typeof(a) for a in args))
+        self.step.get_compile_result(sig)
+        if sig not in self.wrappers:
+            t0 = time.perf_counter()
+            fn = numba.njit(numba.void(types.FunctionType(sig), *sig.args),
+                            parallel=True)(kernel_threads._over_tasks)  # noqa: SLF001
+            fn.disable_compile()
+            self.wrappers[sig] = (fn, time.perf_counter() - t0)
+        self.wrappers[sig][0](self.step, *args)
 
 
 def _inputs(stack, n, steps=None):
@@ -101,6 +137,7 @@ def measure(problem_name, rounds=3):
     sets = {"full": p.simulator.loops,
             "search": p.simulator._loops_for(tuple(p.search_metric_names()))}  # noqa: SLF001
     out = {"problem": problem_name, "threads": threads, "kernels": {}}
+    wrappers = {}
     with tempfile.TemporaryDirectory() as folder:
         for mode, loops in sets.items():
             stack = loops.stacks[0]
@@ -114,11 +151,15 @@ def measure(problem_name, rounds=3):
             tasks = kernel.task_table(100, stack.n_records, threads)
             row = {}
             fns = {}
-            for variant in ("wrapped", "whole_parallel", "serial_only"):
-                src = {"wrapped": source, "whole_parallel": _parallel_source(source),
-                       "serial_only": _serial_source(source)}[variant]
+            for variant in ("threaded", "generated_wrapper", "whole_parallel"):
+                name = f"bench_kernel_{problem_name}_{mode}_{variant}"
                 t0 = time.perf_counter()
-                fn = _load(src, folder, f"bench_kernel_{problem_name}_{mode}_{variant}")
+                if variant == "threaded":
+                    fn = _Threaded(_module(source, folder, name).step_tasks, wrappers)
+                elif variant == "generated_wrapper":
+                    fn = _load(_generated_wrapper_source(source), folder, name)
+                else:
+                    fn = _load(_parallel_source(source), folder, name)
                 _call(fn, gains, small, small_tasks)
                 row[variant] = {"compile_s": round(time.perf_counter() - t0, 3)}
                 fns[variant] = fn
@@ -131,12 +172,16 @@ def measure(problem_name, rounds=3):
                     accs[v] = acc
             for v in fns:
                 row[v]["run_s"] = round(min(runs[v]), 4)
-            row["serial_only"]["note"] = "one thread: no wrapper, no threads (compile cost only)"
-            row["compile_ratio"] = round(row["whole_parallel"]["compile_s"]
-                                         / row["wrapped"]["compile_s"], 3)
-            row["run_ratio"] = round(row["whole_parallel"]["run_s"] / row["wrapped"]["run_s"], 3)
-            row["max_abs_diff"] = float(max(np.max(np.abs(accs["wrapped"] - accs[v]))
-                                            for v in ("whole_parallel", "serial_only")))
+            if "threads_wrapper_compile_s" not in out:   # the first kernel paid it
+                out["threads_wrapper_compile_s"] = round(
+                    sum(t for _, t in wrappers.values()), 3)
+                row["threaded"]["note"] = "compile_s includes the shared wrapper's compile"
+            for v in ("generated_wrapper", "whole_parallel"):
+                row[f"compile_ratio_{v}"] = round(row[v]["compile_s"]
+                                                  / row["threaded"]["compile_s"], 3)
+                row[f"run_ratio_{v}"] = round(row[v]["run_s"] / row["threaded"]["run_s"], 3)
+            row["max_abs_diff"] = float(max(np.max(np.abs(accs["threaded"] - accs[v]))
+                                            for v in ("generated_wrapper", "whole_parallel")))
             row["records"] = int(stack.n_records)
             out["kernels"][mode] = row
     return out
@@ -159,13 +204,17 @@ def main(argv=None):
         print(text)
     else:
         for pr in res["problems"]:
+            print(f"{pr['problem']}: shared threads wrapper compiled in "
+                  f"{pr['threads_wrapper_compile_s']:.2f} s (once per process)")
             for mode, row in pr["kernels"].items():
-                print(f"{pr['problem']:6s} {mode:6s} compile {row['wrapped']['compile_s']:6.2f} s "
-                      f"(whole loop parallel {row['whole_parallel']['compile_s']:6.2f} s, "
-                      f"{row['compile_ratio']:.2f}x)  run {row['wrapped']['run_s']:.3f} s "
-                      f"(whole loop parallel {row['whole_parallel']['run_s']:.3f} s)  "
-                      f"serial loop alone: compile {row['serial_only']['compile_s']:.2f} s  "
-                      f"max_abs_diff {row['max_abs_diff']:.1e}")
+                c = {v: row[v]["compile_s"] for v in ("threaded", "generated_wrapper", "whole_parallel")}
+                r = {v: row[v]["run_s"] for v in c}
+                print(f"{pr['problem']:6s} {mode:6s} compile {c['threaded']:6.2f} s "
+                      f"(generated wrapper {c['generated_wrapper']:6.2f} s, "
+                      f"{row['compile_ratio_generated_wrapper']:.2f}x; whole loop parallel "
+                      f"{c['whole_parallel']:6.2f} s, {row['compile_ratio_whole_parallel']:.2f}x)  "
+                      f"run {r['threaded']:.3f} s ({r['generated_wrapper']:.3f}, "
+                      f"{r['whole_parallel']:.3f})  max_abs_diff {row['max_abs_diff']:.1e}")
     return 0
 
 

@@ -30,9 +30,10 @@ and, when recording, ``hist[n_records, n_signals, n_steps, n_candidates]``
 Candidates are split into chunks of at most ``CHUNK``, of run-time width, whole vectors
 (``chunk_bounds``: at most one vector's lanes less one padded in all, ``vector_lanes``:
 8 doubles or 16 floats with AVX-512, 4 or 8 with AVX2); the tasks (a chunk on a record)
-run in parallel (numba prange, each thread a contiguous block of them, in a small
-parallel wrapper ``run_batch`` around the serial ``step_tasks``: numba's parallel
-compilation of the whole loop took 1.4-2.3 times as long, ``bench/bench_compile.py``),
+run in parallel (numba prange, each thread a contiguous block of them, in one parallel
+wrapper for every layout, ``optiride.kernel_threads``, calling the generated serial
+``step_tasks`` through a function pointer: numba's parallel compilation of the whole
+loop took 1.4-2.3 times as long, ``bench/bench_compile.py``),
 and inside a chunk the innermost loop runs over candidates, structure-of-arrays, in one
 flat buffer with rows at compile-time offsets, so that it vectorises. Every operation
 that feeds back into the dynamics is written in the same order as in the reference, so
@@ -73,7 +74,7 @@ CHUNK = 64
 #: precision, accumulators' blocks summed in double; ``BatchSimulator(precision=...)``).
 PRECISIONS = ("f64", "f32")
 #: Part of the cache key with the generated source (bump to force a rebuild of every cached kernel).
-GENERATOR_VERSION = 6
+GENERATOR_VERSION = 7
 
 
 def _prefer_512_bit_vectors():
@@ -128,7 +129,7 @@ def vector_lanes(precision="f64"):
 
 
 def chunk_bounds(n, threads=1, width=CHUNK, vector=None):
-    """Boundaries ``[n_chunks + 1]`` (int64) of the chunks that ``run_batch`` steps in
+    """Boundaries ``[n_chunks + 1]`` (int64) of the chunks that the kernel steps in
     parallel for ``n`` candidates: the population padded to whole vectors (``vector``
     lanes; None: ``vector_lanes("f64")``, the f32 kernel's callers pass
     ``vector_lanes("f32")``; ``bounds[-1]`` is the
@@ -353,8 +354,9 @@ _ARGS = ("gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out,
 
 def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     """The Python source of the kernel for ``layout`` (with history stores when
-    ``record``) over chunks of ``chunk`` candidates; a function ``run_batch`` (see the
-    module doc). ``precision``: "f64", or "f32" for the state and its arithmetic in
+    ``record``) over chunks of ``chunk`` candidates: a serial function ``step_tasks``
+    over the rows of a task table (see the module doc; ``get_kernel`` runs it on the
+    threads). ``precision``: "f64", or "f32" for the state and its arithmetic in
     single precision (``_single_precision``: the inputs are passed as float32, every
     literal is a float32 constant) with the accumulators' float32 sums over blocks of
     ``F32_BLOCK`` steps added into a float64 buffer of their own."""
@@ -741,17 +743,11 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         w(I4 + "acc_out[rec, lo + j, a] = ba[a * CHUNK + j]")
     else:
         w(I4 + f"acc_out[rec, lo + j, a] = b[({R_ACC} + a) * CHUNK + j]")
-    # The threads: numba's prange over the tasks (each thread a contiguous block), in a
-    # wrapper of its own around the serial step_tasks. numba compiled the whole loop with
-    # parallel=True 1.4-2.3 times as slowly (bench/bench_compile.py: its passes over
-    # the big loop body); Python threads over GIL-free blocks hand the blocks over more
-    # slowly than numba's, and made the default run 2-7 % slower (README, Performance).
-    w("")
-    w("")
-    w("@numba.njit(parallel=True, cache=True)")
-    w(f"def run_batch({_ARGS}, tasks):")
-    w(I1 + "for c in numba.prange(tasks.shape[0]):")
-    w(I2 + f"step_tasks({_ARGS}, tasks[c:c + 1])")
+    # The threads are not in this source: ``optiride.kernel_threads`` runs step_tasks
+    # over the tasks on numba's threads through a function pointer, one parallel
+    # wrapper for every layout (numba compiled the whole loop with parallel=True 1.4-2.3
+    # times as slowly, and a wrapper generated here recompiled the loop inside its
+    # parallel region; bench/bench_compile.py).
     source = "\n".join(lines) + "\n"
     return _single_precision(source) if f32 else source
 
@@ -861,9 +857,12 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module          # numba's cache locates functions by module
     spec.loader.exec_module(module)
-    _LOADED[key] = module.run_batch
-    _BY_LAYOUT[(id(layout), bool(record), chunk, precision)] = (layout, module.run_batch)
-    return module.run_batch
+    from .kernel_threads import ThreadedKernel
+
+    fn = ThreadedKernel(module.step_tasks)
+    _LOADED[key] = fn
+    _BY_LAYOUT[(id(layout), bool(record), chunk, precision)] = (layout, fn)
+    return fn
 
 
 __all__ = ["CHUNK", "F32_BLOCK", "PRECISIONS", "VECTOR", "VECTOR_F32", "chunk_bounds",
