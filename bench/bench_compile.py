@@ -73,26 +73,31 @@ def _load(source, folder, name):
 
 
 class _Threaded:
-    """optiride's form with the shared wrapper compiled here, outside numba's cache."""
+    """optiride's form (``optiride.kernel_threads``) with the shared wrapper compiled
+    here, outside numba's cache (``wrappers["fn"]``, the time of its first call in
+    ``wrappers["compile_s"]``)."""
 
     def __init__(self, step, wrappers):
-        self.step, self.wrappers = step, wrappers
-
-    def __call__(self, *args):
         import numba
-        from numba import types
 
         from optiride import kernel_threads
 
-        sig = numba.void(*(numba.typeof(a) for a in args))
-        self.step.get_compile_result(sig)
-        if sig not in self.wrappers:
-            t0 = time.perf_counter()
-            fn = numba.njit(numba.void(types.FunctionType(sig), *sig.args),
-                            parallel=True)(kernel_threads._over_tasks)  # noqa: SLF001
-            fn.disable_compile()
-            self.wrappers[sig] = (fn, time.perf_counter() - t0)
-        self.wrappers[sig][0](self.step, *args)
+        self.step, self.wrappers, self.ptr = step, wrappers, None
+        if "fn" not in wrappers:
+            wrappers["fn"] = numba.njit(parallel=True)(kernel_threads._over_tasks)  # noqa: SLF001
+
+    def __call__(self, *args):
+        import numba
+
+        from optiride import kernel_threads
+
+        if self.ptr is None:
+            self.ptr = kernel_threads._StepPointer(  # noqa: SLF001
+                self.step, numba.void(*(numba.typeof(a) for a in args)))
+        t0 = time.perf_counter()
+        self.wrappers["fn"](self.ptr, *args)
+        if "compile_s" not in self.wrappers:
+            self.wrappers["compile_s"] = time.perf_counter() - t0
 
 
 def _inputs(stack, n, steps=None):
@@ -173,8 +178,7 @@ def measure(problem_name, rounds=3):
             for v in fns:
                 row[v]["run_s"] = round(min(runs[v]), 4)
             if "threads_wrapper_compile_s" not in out:   # the first kernel paid it
-                out["threads_wrapper_compile_s"] = round(
-                    sum(t for _, t in wrappers.values()), 3)
+                out["threads_wrapper_compile_s"] = round(wrappers["compile_s"], 3)
                 row["threaded"]["note"] = "compile_s includes the shared wrapper's compile"
             for v in ("generated_wrapper", "whole_parallel"):
                 row[f"compile_ratio_{v}"] = round(row[v]["compile_s"]

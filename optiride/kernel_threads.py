@@ -13,10 +13,9 @@ their schedule (each thread a contiguous block of tasks) and the bits are the sa
 
 from __future__ import annotations
 
-import functools
-
 import numba
 from numba import types
+from numba.experimental.function_type import _get_wrapper_address
 
 
 def _over_tasks(step, gains, P, force_out, force_mid, eta, wvel, head, n_transient,
@@ -26,31 +25,45 @@ def _over_tasks(step, gains, P, force_out, force_mid, eta, wvel, head, n_transie
              diverged_out, hist, tasks[c:c + 1])
 
 
-@functools.lru_cache(maxsize=None)
-def _wrapper(signature):
-    """The parallel wrapper for step loops of ``signature`` (a numba signature of the
-    step loop's arguments, returning none), compiled (or loaded from numba's cache)."""
-    fn = numba.njit(numba.void(types.FunctionType(signature), *signature.args),
-                    parallel=True, cache=True)(_over_tasks)
-    fn.disable_compile()
-    return fn
+#: The threads over the tasks (compiled once per argument types, kept in numba's cache).
+over_tasks = numba.njit(parallel=True, cache=True)(_over_tasks)
+
+
+class _StepPointer:
+    """A compiled step loop as numba's first-class function of one ``signature``: typed
+    ``FunctionType(signature)`` (``_numba_type_``) and passed to ``over_tasks`` as its
+    C entry point's address (``__wrapper_address__``), so that ``over_tasks`` is
+    compiled for the signature, not for the loop."""
+
+    __slots__ = ("_numba_type_", "_address")
+
+    def __init__(self, step, signature):
+        self._numba_type_ = types.FunctionType(signature)
+        self._address = _get_wrapper_address(step, signature)   # compiles step if needed
+
+    def __wrapper_address__(self):
+        return self._address
 
 
 class ThreadedKernel:
     """A layout's kernel: ``kernel(gains, P, ..., hist, tasks)`` steps every task of
-    ``tasks`` on numba's threads with the compiled serial step loop ``step``
-    (a numba dispatcher; compiled, or loaded from its cache, for the arguments' types
-    on first use)."""
+    ``tasks`` on numba's threads with the compiled serial step loop ``step`` (a numba
+    dispatcher; compiled, or loaded from its cache, for the arguments' types on first
+    use)."""
 
-    __slots__ = ("step",)
+    __slots__ = ("step", "_pointers")
 
     def __init__(self, step):
         self.step = step
+        self._pointers = {}
 
     def __call__(self, *args):
-        signature = numba.void(*(numba.typeof(a) for a in args))
-        self.step.get_compile_result(signature)
-        _wrapper(signature)(self.step, *args)
+        key = tuple((a.dtype.num, a.ndim, a.flags.c_contiguous) for a in args)
+        ptr = self._pointers.get(key)
+        if ptr is None:
+            ptr = _StepPointer(self.step, numba.void(*(numba.typeof(a) for a in args)))
+            self._pointers[key] = ptr
+        over_tasks(ptr, *args)
 
 
-__all__ = ["ThreadedKernel"]
+__all__ = ["ThreadedKernel", "over_tasks"]
