@@ -128,6 +128,28 @@ def _call(fn, gains, inputs, tasks):
     return time.perf_counter() - t0, args[-3]
 
 
+def _call_overhead(fns, gains, inputs, calls=2000):
+    """Microseconds a kernel call costs with no tasks (Python and numba's dispatch),
+    best of 3 batches of ``calls``: optiride's ``ThreadedKernel`` (its cached wrapper)
+    against the generated wrapper."""
+    from optiride.kernel_threads import ThreadedKernel
+
+    empty = np.zeros((0, 3), dtype=np.int64)
+    args = [gains] + list(inputs) + [empty]
+    out = {}
+    for name, fn in (("threaded", ThreadedKernel(fns["threaded"].step)),
+                     ("generated_wrapper", fns["generated_wrapper"])):
+        fn(*args)
+        best = np.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn(*args)
+            best = min(best, (time.perf_counter() - t0) / calls)
+        out[name] = round(best * 1e6, 2)
+    return out
+
+
 def measure(problem_name, rounds=3):
     import numba
 
@@ -187,6 +209,7 @@ def measure(problem_name, rounds=3):
             row["max_abs_diff"] = float(max(np.max(np.abs(accs["threaded"] - accs[v]))
                                             for v in ("generated_wrapper", "whole_parallel")))
             row["records"] = int(stack.n_records)
+            row["call_overhead_us"] = _call_overhead(fns, gains, full)
             out["kernels"][mode] = row
     return out
 
@@ -218,7 +241,9 @@ def main(argv=None):
                       f"{row['compile_ratio_generated_wrapper']:.2f}x; whole loop parallel "
                       f"{c['whole_parallel']:6.2f} s, {row['compile_ratio_whole_parallel']:.2f}x)  "
                       f"run {r['threaded']:.3f} s ({r['generated_wrapper']:.3f}, "
-                      f"{r['whole_parallel']:.3f})  max_abs_diff {row['max_abs_diff']:.1e}")
+                      f"{r['whole_parallel']:.3f})  max_abs_diff {row['max_abs_diff']:.1e}  "
+                      f"call overhead {row['call_overhead_us']['threaded']:.1f} us "
+                      f"({row['call_overhead_us']['generated_wrapper']:.1f})")
     return 0
 
 
