@@ -188,6 +188,41 @@ def test_histories_are_bit_identical_whatever_the_chunking(paper, loop):
 
 
 
+def test_one_threads_wrapper_serves_every_layout(paper, loop):
+    """The full-metric and the search kernel (two layouts, two step loops) run through
+    the one parallel wrapper of ``optiride.kernel_threads``, compiled once for their
+    common argument types; and the threaded call gives the bits of the step loop
+    called serially over the whole task table (no threads, no wrapper)."""
+    from optiride import kernel, kernel_threads, simulate
+    from optiride.loopset import single_stack
+
+    g = _gains(paper, 37, seed=6)
+    stack = single_stack(loop)
+    search = paper.simulator._loops_for(tuple(paper.search_metric_names())).stacks[0]  # noqa: SLF001
+    for st in (stack, search):
+        simulate.run_stack(st, g)
+    f64 = [sig for sig in kernel_threads.over_tasks.signatures
+           if str(sig[1]) == "array(float64, 2d, C)"]     # the gains' type
+    assert len(f64) == 1
+    fn = kernel.get_kernel(stack.layout, False)
+    assert isinstance(fn, kernel_threads.ThreadedKernel)
+    n_pad = -(-37 // kernel.vector_lanes("f64")) * kernel.vector_lanes("f64")
+    gains = np.zeros((n_pad, g.shape[1]))
+    gains[:37] = g
+    n_acc = len(kernel.accumulators(stack.layout.metrics))
+    tasks = kernel.task_table(37, stack.n_records, 2)
+    outs = []
+    for call in (fn, fn.step):
+        acc = np.zeros((stack.n_records, n_pad, n_acc))
+        div = np.zeros((stack.n_records, n_pad), dtype=np.bool_)
+        with numba_threads(2):
+            call(gains, *stack.inputs("f64"), stack.n_transient, acc, div,
+                 np.zeros((1, 1, 1, 1)), tasks)
+        outs.append(acc)
+    assert np.count_nonzero(outs[0][:, :37]) > 0
+    np.testing.assert_array_equal(outs[0], outs[1])
+
+
 # -- single precision ------------------------------------------------------------
 def _f32_error_ok(F64, F32, n_record):
     """The f32 option's bound on every objective (truth: the f64 kernel): 1e-4
