@@ -6,9 +6,10 @@ Every layout's step loop has the same arguments (``optiride.kernel``'s array con
 so one parallel wrapper, compiled once per argument types (f64 or f32 inputs) and kept
 in numba's on-disk cache, serves every layout. A wrapper generated beside each step
 loop, calling it directly, had numba link the step loop into the wrapper's parallel
-region and compile it a second time there: 2.2-3.3 s of a 6-7 s first call per layout
-on the AMD EPYC machine (``bench/bench_compile.py``). Through the pointer, the threads,
-their schedule (each thread a contiguous block of tasks) and the bits are the same.
+region and compile it a second time there: 0.7-3.0 s of a 4.0-6.8 s first call per
+layout on the AMD EPYC machine (``bench/bench_compile.py``, README "Compile time").
+Through the pointer, the threads, their schedule (each thread a contiguous block of
+tasks) and the bits are the same.
 """
 
 from __future__ import annotations
