@@ -59,7 +59,11 @@ class ThreadedKernel:
         self._pointers = {}
 
     def __call__(self, *args):
-        key = tuple((a.dtype.num, a.ndim, a.flags.c_contiguous) for a in args)
+        # what numba's type of each array depends on: dtype, dimensions, layout, whether
+        # it is read-only (the process back-end's inputs are read-only memory maps) and
+        # aligned
+        key = tuple((a.dtype.num, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous,
+                     a.flags.writeable, a.flags.aligned) for a in args)
         ptr = self._pointers.get(key)
         if ptr is None:
             ptr = _StepPointer(self.step, numba.void(*(numba.typeof(a) for a in args)))

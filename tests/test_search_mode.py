@@ -221,6 +221,16 @@ def test_one_threads_wrapper_serves_every_layout(paper, loop):
         outs.append(acc)
     assert np.count_nonzero(outs[0][:, :37]) > 0
     np.testing.assert_array_equal(outs[0], outs[1])
+    # the same kernel on read-only inputs (the process back-end's memory maps): another
+    # argument type, so another compiled step loop, the same bits
+    inputs = [np.array(a) for a in stack.inputs("f64")] + [stack.n_transient.copy()]
+    for a in inputs:
+        a.flags.writeable = False
+    acc = np.zeros_like(outs[0])
+    div = np.zeros((stack.n_records, n_pad), dtype=np.bool_)
+    with numba_threads(2):
+        fn(gains, *inputs, acc, div, np.zeros((1, 1, 1, 1)), tasks)
+    np.testing.assert_array_equal(acc, outs[0])
 
 
 # -- single precision ------------------------------------------------------------
