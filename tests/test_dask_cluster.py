@@ -152,7 +152,6 @@ def test_worker_killed_mid_generation_is_recomputed(ferry):
         assert_identical(sim.run(g[:128], backend=backend), sim.run(g[:128]), "warm-up")
         scattered = backend._scattered[id(sim.loops)][1]
         pids = backend.client.run(os.getpid)
-        victim = sorted(pids)[0]
         out = {}
 
         def generation():
@@ -163,13 +162,23 @@ def test_worker_killed_mid_generation_is_recomputed(ferry):
 
         worker = threading.Thread(target=generation, daemon=True)
         worker.start()
+        # The victim: the first worker seen computing chunks of the generation (which
+        # worker the scheduler serves first is not part of what is tested).
         deadline = time.monotonic() + 60.0
-        while not backend.client.processing().get(victim):
-            assert time.monotonic() < deadline, "the victim never received a chunk"
+        while True:
+            processing = backend.client.processing()
+            busy = [w for w in sorted(pids) if processing.get(w)]
+            if busy:
+                victim = busy[0]
+                break
+            assert time.monotonic() < deadline, (
+                f"no worker received a chunk in 60 s (generation running: "
+                f"{worker.is_alive()}, raised: {out.get('error')!r}, workers now: "
+                f"{sorted(backend.client.run(os.getpid))}, at the start: {sorted(pids)})")
             time.sleep(0.02)
         # Read what the victim holds and kill it at once: a chunk takes ~0.5 s, so none
         # of these can finish in between (a pause here let one finish under load).
-        running = backend.client.processing()[victim]
+        running = processing[victim]
         os.kill(pids[victim], signal.SIGKILL)
         assert worker.is_alive(), "premise: the generation was still running at the kill"
         assert running, "premise: the killed worker held chunks of the generation"
