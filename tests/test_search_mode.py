@@ -193,6 +193,8 @@ def test_one_threads_wrapper_serves_every_layout(paper, loop):
     the one parallel wrapper of ``optiride.kernel_threads``, compiled once for their
     common argument types; and the threaded call gives the bits of the step loop
     called serially over the whole task table (no threads, no wrapper)."""
+    import numba
+
     from optiride import kernel, kernel_threads, simulate
     from optiride.loopset import single_stack
 
@@ -201,9 +203,6 @@ def test_one_threads_wrapper_serves_every_layout(paper, loop):
     search = paper.simulator._loops_for(tuple(paper.search_metric_names())).stacks[0]  # noqa: SLF001
     for st in (stack, search):
         simulate.run_stack(st, g)
-    f64 = [sig for sig in kernel_threads.over_tasks.signatures
-           if str(sig[1]) == "array(float64, 2d, C)"]     # the gains' type
-    assert len(f64) == 1
     fn = kernel.get_kernel(stack.layout, False)
     assert isinstance(fn, kernel_threads.ThreadedKernel)
     n_pad = -(-37 // kernel.vector_lanes("f64")) * kernel.vector_lanes("f64")
@@ -211,6 +210,12 @@ def test_one_threads_wrapper_serves_every_layout(paper, loop):
     gains[:37] = g
     n_acc = len(kernel.accumulators(stack.layout.metrics))
     tasks = kernel.task_table(37, stack.n_records, 2)
+    # one compiled wrapper for these argument types, whichever layout's loop it runs
+    # (other argument types, e.g. read-only inputs, have wrappers of their own)
+    args = [gains, *stack.inputs("f64"), stack.n_transient, np.zeros((1, 1, n_acc)),
+            np.zeros((1, 1), dtype=np.bool_), np.zeros((1, 1, 1, 1)), tasks]
+    arg_types = tuple(numba.typeof(a) for a in args)
+    assert sum(tuple(sig[1:]) == arg_types for sig in kernel_threads.over_tasks.signatures) == 1
     outs = []
     for call in (fn, fn.step):
         acc = np.zeros((stack.n_records, n_pad, n_acc))
