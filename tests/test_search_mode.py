@@ -239,6 +239,49 @@ def test_one_threads_wrapper_serves_every_layout(paper, loop):
     np.testing.assert_array_equal(acc, outs[0])
 
 
+
+def test_a_kernel_call_runs_no_python_a_signal_handler_could_interrupt(loop):
+    """Inside a kernel call no Python function runs (traced with ``sys.setprofile``):
+    numba's first-class function argument called back into Python on every call
+    (``_numba_unpickle``, then ``_get_wrapper_address``), where a stop signal's raising
+    handler could run and numba replaced its ``RunStopped`` by a ``TypeError`` (seen
+    once in a run's validation under SIGTERM). The step loop's address goes in as an
+    integer instead (``kernel_threads._call_step``)."""
+    import sys
+
+    from optiride import kernel_threads
+    from optiride.loopset import single_stack
+    from optiride.simulate import run_stack
+
+    stack = single_stack(loop)
+    g = np.zeros((8, 7))
+    run_stack(stack, g)                                    # compiled / loaded first
+    entered = []
+
+    def trace(frame, event, arg):
+        if event == "call":
+            entered.append(frame.f_code.co_name)
+
+    real = kernel_threads.over_tasks
+    inside = []
+
+    def traced_over_tasks(*args):
+        sys.setprofile(trace)
+        try:
+            real(*args)
+        finally:
+            sys.setprofile(None)
+        inside.extend(entered)
+
+    kernel_threads.over_tasks = traced_over_tasks
+    try:
+        run_stack(stack, g)
+    finally:
+        kernel_threads.over_tasks = real
+    assert inside, "the kernel was not called through kernel_threads.over_tasks"
+    # numba reports the compiled function's own entry; nothing else may run
+    assert set(inside) <= {"_over_tasks"}, sorted(set(inside))
+
 # -- single precision ------------------------------------------------------------
 def _f32_error_ok(F64, F32, n_record):
     """The f32 option's bound on every objective (truth: the f64 kernel): 1e-4
