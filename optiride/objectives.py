@@ -202,6 +202,66 @@ def aggregate(values, groups, how, weights=None):
     raise ValueError(f"aggregation {how!r}: choose mean or worst")
 
 
+def group_variances(values, groups):
+    """(n_candidates, n_groups): the sample variance (ddof 1) over each group's
+    realisations of ``values`` (n_candidates, n_conditions), groups in ascending order
+    of their index; NaN for a group of one realisation (no spread to estimate)."""
+    values = np.asarray(values, dtype=float)
+    groups = np.asarray(groups)
+    out = []
+    for g in np.unique(groups):
+        v = values[:, groups == g]
+        out.append(v.var(axis=1, ddof=1) if v.shape[1] > 1 else np.full(len(v), np.nan))
+    return np.stack(out, axis=1)
+
+
+def standard_error(values, groups, how, weights=None, realisations=None, variance_scale=1.0):
+    """The standard error of :func:`aggregate`'s estimate [unit of ``values``].
+
+    The realisations of one group (independent wave seeds of one sea state, speed and
+    heading) are independent draws, so the variance of a group's mean is its sample
+    variance s_c^2 over the realisations divided by their number n_c, and of the
+    weighted mean over groups sum_c w_c^2 s_c^2 / n_c ("mean"); for "worst", that of
+    the group whose mean is the largest, s_c / sqrt(n_c) (the error of picking the
+    worst group is not counted).
+
+    Parameters
+    ----------
+    values, groups, how, weights
+        As :func:`aggregate`.
+    realisations : int, optional
+        n_c of the estimate whose error is wanted, when it is not the estimate made from
+        ``values`` itself (the spread s_c is read from ``values``; the error is that of
+        a mean over ``realisations`` records): a run's in-sample score, whose spread the
+        validation's more numerous seas estimate. Default: the realisations in
+        ``values``.
+    variance_scale : float
+        Factor on s_c^2: the record-length ratio T_values / T_estimate when the
+        estimate's records are of another length (the variance of a time mean over a
+        record much longer than the signal's correlation time falls as 1/T).
+
+    Returns
+    -------
+    numpy.ndarray
+        (n_candidates,) standard errors; NaN where a group has a single realisation.
+    """
+    groups = np.asarray(groups)
+    s2 = group_variances(values, groups) * float(variance_scale)
+    n = np.array([np.sum(groups == g) for g in np.unique(groups)], dtype=float)
+    if realisations is not None:
+        n = np.full_like(n, float(realisations))
+    w = check_weights(weights, s2.shape[1])
+    if how == "mean":
+        return np.sqrt((s2 / n) @ (w * w))
+    if how == "worst":
+        m = group_means(values, groups)
+        m = np.where(w > 0, m, -np.inf)
+        k = np.argmax(m, axis=1)
+        rows = np.arange(len(k))
+        return np.sqrt(s2[rows, k] / n[k])
+    raise ValueError(f"aggregation {how!r}: choose mean or worst")
+
+
 def fitted_actuators(layout):
     """The layout's fitted (active) actuators."""
     return tuple(a for a in layout.actuators if a.active)
@@ -288,6 +348,30 @@ def evaluate(metrics, diverged, layout, settings, groups, weights=None):
     F = np.nan_to_num(F, nan=1e9, posinf=1e9, neginf=-1e9)
     G = np.nan_to_num(G, nan=1e9, posinf=1e9, neginf=-1e9)
     return F, G
+
+
+def objective_standard_errors(metrics, layout, settings, groups, weights=None,
+                              realisations=None, variance_scale=1.0):
+    """The standard error of each objective of :func:`evaluate` [its unit].
+
+    Parameters
+    ----------
+    metrics, layout, settings, groups, weights
+        As :func:`evaluate`.
+    realisations, variance_scale
+        As :func:`standard_error`: the error of a score over ``realisations`` records
+        per group (of another length: ``variance_scale``), with the spread read from
+        ``metrics``.
+
+    Returns
+    -------
+    numpy.ndarray
+        (n_candidates, n_obj), in the order of ``settings.objectives``.
+    """
+    q = per_condition(metrics, layout, settings)
+    return np.column_stack([standard_error(q[o], groups, settings.aggregation, weights,
+                                           realisations, variance_scale)
+                            for o in settings.objectives])
 
 
 def aggregate_metrics(metrics, names, groups, how, weights=None):

@@ -89,6 +89,27 @@ def _row_value(out, label):
     return float(m.group(1))
 
 
+
+def test_standard_error_columns_equal_the_spread_of_the_validation_seas(runs):
+    """val_se_obj_msi_pct is the standard error of the mean MSI over the 2 new seas
+    (sample standard deviation over them / sqrt 2, from an independent re-simulation);
+    se_obj_msi_pct is that spread for the run's own 2 realisations of 40 s: the
+    variance of a time mean falls as 1/T, so it is larger by sqrt(60/40)."""
+    folder = runs["validated"]
+    cols, A = read_front(folder)
+    for c in ("val_se_obj_msi_pct", "se_obj_msi_pct", "val_se_obj_cavitation_frac",
+              "se_obj_effort_frac"):
+        assert c in cols, c
+    sim = BatchSimulator(default_vessel(), [SeaCondition(40.0, 5, seed=s, duration_s=60.0,
+                                                         transient_s=10.0) for s in (2, 3)])
+    msi = sim.run(A[:, [cols.index(n) for n in sim.gain_names]]).metrics["msi_pct"]
+    spread = msi.std(axis=1, ddof=1)
+    np.testing.assert_allclose(A[:, cols.index("val_se_obj_msi_pct")], spread / math.sqrt(2),
+                               rtol=1e-9)
+    np.testing.assert_allclose(A[:, cols.index("se_obj_msi_pct")],
+                               spread * math.sqrt(60.0 / 40.0) / math.sqrt(2), rtol=1e-9)
+    assert np.all(A[:, cols.index("val_se_obj_msi_pct")] > 0)
+
 @pytest.mark.slow
 def test_evaluate_inspect_calibrate_give_the_same_fixed_ship(runs, capsys):
     """The fixed ship's MSI on one sea (40 kn SSN5, seed 0, 60 s after 50 s): the
@@ -162,7 +183,8 @@ def test_inspect_adds_missing_validation_and_flags(runs, capsys, tmp_path):
     old = tmp_path / "old"
     shutil.copytree(runs["validated"], old)
     cols, rows = read_csv(old / "front.csv")
-    keep = [i for i, c in enumerate(cols) if not c.startswith("val_")]
+    # a run from before the validation: neither its val_* nor its se_* columns
+    keep = [i for i, c in enumerate(cols) if not c.startswith(("val_", "se_"))]
     with open(old / "front.csv", "w", newline="") as fh:
         w = csv.writer(fh, lineterminator="\n")
         w.writerow([cols[i] for i in keep])

@@ -1,6 +1,8 @@
 """optiride.objectives: metrics -> objectives and constraints (synthetic metrics whose
 answers are known by hand)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -101,3 +103,36 @@ def test_a_subset_of_objectives_sets_n_obj():
     with pytest.raises(ValueError, match="subset of sickness, cavitation, effort"):
         obj.ObjectiveSettings(objectives=("comfort",))
     assert "objectives" not in obj.ObjectiveSettings().to_dict()
+
+
+# -- standard errors (obj.standard_error) ----------------------------------
+def test_standard_error_of_a_weighted_mean_matches_the_spread_of_repeated_estimates():
+    """Draws of known spread: two groups (sigma 1 and 3), 4 realisations each, weights
+    0.25 / 0.75. The truth is sqrt(0.25^2 * 1/4 + 0.75^2 * 9/4) = 1.1592; the estimate
+    from each repeat's own 4 realisations averages (in variance) to it, and the spread
+    of the repeated weighted means is it (20 000 repeats: 1 % sampling error)."""
+    rng = np.random.default_rng(5)
+    n_rep, groups = 20000, np.array([0, 0, 0, 0, 1, 1, 1, 1])
+    v = rng.normal(0.0, 1.0, (n_rep, 8)) * np.array([1.0] * 4 + [3.0] * 4)
+    w = [0.25, 0.75]
+    se = obj.standard_error(v, groups, "mean", w)
+    truth = math.sqrt(0.25 ** 2 * 1.0 / 4 + 0.75 ** 2 * 9.0 / 4)
+    assert math.sqrt(np.mean(se ** 2)) == pytest.approx(truth, rel=0.01)
+    assert obj.aggregate(v, groups, "mean", w).std() == pytest.approx(truth, rel=0.015)
+    # the error of a score over 2 realisations of half the length: the same spread,
+    # variance x 2 for the length and x 2 for the count
+    se2 = obj.standard_error(v, groups, "mean", w, realisations=2, variance_scale=2.0)
+    np.testing.assert_allclose(se2, 2.0 * se, rtol=1e-12)
+
+
+def test_standard_error_of_the_worst_group_and_of_a_single_realisation():
+    """'worst': the error of the group whose mean is largest (of the groups of nonzero
+    weight); one realisation per group: no spread to estimate, NaN."""
+    groups = np.array([0, 0, 1, 1])
+    v = np.array([[1.0, 3.0, 10.0, 14.0],      # group 1 is worst: s = 2.828, / sqrt 2 = 2
+                  [9.0, 11.0, 0.0, 6.0]])      # group 0 is worst: s = 1.414 -> 1
+    np.testing.assert_allclose(obj.standard_error(v, groups, "worst"), [2.0, 1.0])
+    # a zero weight drops its group from 'worst'
+    np.testing.assert_allclose(obj.standard_error(v, groups, "worst", [1.0, 0.0]),
+                               [1.0, 1.0])
+    assert np.isnan(obj.standard_error(v[:, [0, 2]], np.array([0, 1]), "mean")).all()

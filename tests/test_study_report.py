@@ -57,6 +57,9 @@ def runs(tmp_path_factory):
     shutil.copytree(plain, suffixed)
     # validation-sea scores: distinct numbers (1.1 x and + 0.01) so a swap would show
     add_columns(prefixed, {"val_" + o[4:]: list(A[:, cols.index(o)] * 1.1) for o in objs})
+    # ... and their standard errors (as the validation writes them): error bars
+    add_columns(prefixed, {"val_se_" + o[4:]: list(A[:, cols.index(o)] * 0.02) for o in objs})
+    add_columns(prefixed, {"se_" + o: list(A[:, cols.index(o)] * 0.03) for o in objs})
     add_columns(suffixed, {o + "_val": list(A[:, cols.index(o)] + 0.01) for o in objs})
     # ... and, for the suffixed copy, a run whose vessel no longer matches the model
     rec = json.loads((suffixed / "run.json").read_text())
@@ -385,9 +388,14 @@ def test_validation_toggle_switches_the_front(loaded, runs):
     page.check("#val-toggle")
     x = page.evaluate("() => document.getElementById('pairs').data[0].x")
     assert np.allclose(x, A[:, cols.index("val_msi_pct")])
+    # the standard errors as error bars, those of the scores shown
+    ex = page.evaluate("() => document.getElementById('pairs').data[0].error_x.array")
+    assert np.allclose(ex, A[:, cols.index("val_se_msi_pct")], rtol=1e-3)
     page.uncheck("#val-toggle")
     x = page.evaluate("() => document.getElementById('pairs').data[0].x")
     assert np.allclose(x, A[:, cols.index("obj_msi_pct")])
+    ey = page.evaluate("() => document.getElementById('pairs').data[0].error_y.array")
+    assert np.allclose(ey, A[:, cols.index("se_obj_cavitation_frac")], rtol=1e-3)
     assert not problems, problems
 
 

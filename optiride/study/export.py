@@ -224,9 +224,9 @@ def export(run_dir, pick_method="knee", weights=None, max_effort=None, sample_ra
             and sample_rate_hz > 0):
         raise ValueError(f"sample rate must be a positive number of Hz, got {sample_rate_hz!r}")
     obj_cols = [c for c in cols if c.startswith("obj_") and not c.endswith("_val")]
-    from .validation import PREFIX
+    from .validation import is_validation_column
 
-    metric_cols = [c for c in cols[cols.index("feasible") + 1:] if not c.startswith(PREFIX)]
+    metric_cols = [c for c in cols[cols.index("feasible") + 1:] if not is_validation_column(c)]
     if weights is not None and len(weights) != len(obj_cols):
         raise ValueError(f"--weights: give {len(obj_cols)} numbers, one per objective "
                          f"({', '.join(obj_cols)}), got {len(weights)}")
@@ -264,8 +264,8 @@ def export(run_dir, pick_method="knee", weights=None, max_effort=None, sample_ra
         "controller": run_controller(folder, record, gains, float(sample_rate_hz)),
         "git_revision": record.get("git_revision"), "versions": record.get("versions"),
     }
-    if any(c.startswith(PREFIX) for c in cols):
-        out["validation"] = {c: row[c] for c in cols if c.startswith(PREFIX)}
+    if any(is_validation_column(c) for c in cols):
+        out["validation"] = {c: row[c] for c in cols if is_validation_column(c)}
     margins = loop_margins_record(folder, record, gains)
     if margins is not None:
         out["loop_margins"] = margins

@@ -126,6 +126,21 @@ def layout_actuators(problem):
     return [(a.prefix, a.label) for a in getattr(vessel, "actuators", ()) if a.fitted]
 
 
+def objectives_with_errors(row):
+    """``obj_msi_pct 3.21 +- 0.05 (validation 3.40 +- 0.03)``, ...: a front.csv row's
+    objectives with the standard errors the validation wrote (``se_*``, ``val_se_*``),
+    when it has them; "" otherwise."""
+    out = []
+    for c, v in row.items():
+        if not c.startswith("obj_") or f"se_{c}" not in row:
+            continue
+        text = f"{c} {v:.4g} +- {row[f'se_{c}']:.2g}"
+        if f"val_{c}" in row and f"val_se_{c}" in row:
+            text += f" (validation {row[f'val_{c}']:.4g} +- {row[f'val_se_{c}']:.2g})"
+        out.append(text)
+    return ", ".join(out)
+
+
 def solutions_text(cols, A, rows, labels, actuators=None, strokes=None):
     """Per listed solution: gains, RMS angles and rates [deg, deg/s], time on the limits,
     the binding constraint (from front.csv) and a line per idle actuator
@@ -149,6 +164,9 @@ def solutions_text(cols, A, rows, labels, actuators=None, strokes=None):
         lines.append(f"  {label} (solution {int(r['solution'])}):")
         lines.append("    gains " + ", ".join(                   # degrees for people
             f"{display_name(n)[0]} {r[n] * display_name(n)[1]:.4g}" for n in gain_cols))
+        scored = objectives_with_errors(r)
+        if scored:
+            lines.append("    objectives " + scored)
         acts = []
         for p, name in actuators:
             if f"{p}_angle_rms_rad" in r:

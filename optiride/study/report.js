@@ -37,6 +37,21 @@
     return run.table[col][k];
   }
 
+  // the standard error of the value shown, when the validation wrote one (null: none)
+  function objError(run, k, j) {
+    const col = state.useVal ? run.validation_of[OBJ[j]] : OBJ[j];
+    const se = (run.standard_error_of || {})[col];
+    return se === undefined ? null : run.table[se][k];
+  }
+
+  function errorBars(run, ks, j) {
+    const e = ks.map(k => objError(run, k, j));
+    return e.some(v => v !== null && Number.isFinite(v))
+      ? { type: "data", array: e, visible: true, thickness: 1, width: 2,
+          color: COLORS[RUNS.indexOf(run) % COLORS.length] }
+      : undefined;
+  }
+
   function solutionId(r, k) { return RUNS[r].table.solution[k]; }
 
   // -- plotly.js, stored gzip-compressed in the page ---------------------------------
@@ -140,6 +155,7 @@
         traces.push({
           type: "scatter", mode: "markers", name: run.name, xaxis: "x" + ax, yaxis: "y" + ax,
           x: ks.map(k => objValue(run, k, i)), y: ks.map(k => objValue(run, k, j)),
+          error_x: errorBars(run, ks, i), error_y: errorBars(run, ks, j),
           customdata: ks.map(k => [r, k]), text: ks.map(k => `solution ${run.table.solution[k]}`),
           marker: { size: 7, color: COLORS[r % COLORS.length], opacity: 0.8 },
           hovertemplate: "%{text}<extra>" + run.name + "</extra>",

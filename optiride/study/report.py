@@ -88,8 +88,10 @@ def display_column(name):
 
 def validation_columns(columns, objective_columns):
     """{objective column: validation column} for the objectives that have one, and the
-    list of every validation column (``val_*`` or ``*_val``) in ``columns``."""
-    vals = [c for c in columns if c.startswith("val_") or c.endswith("_val")]
+    list of every validation column (``val_*`` or ``*_val``; not the standard errors
+    ``val_se_*``) in ``columns``."""
+    vals = [c for c in columns if (c.startswith("val_") and not c.startswith("val_se_"))
+            or c.endswith("_val")]
     stem = {}
     for c in vals:
         s = c[4:] if c.startswith("val_") else c[:-4]
@@ -318,7 +320,11 @@ def run_data(run_dir, histories=DEFAULT_HISTORIES, history_rate_hz=DEFAULT_HISTO
         disp, factor = display_column(g)
         gain_display.append(disp)
         table[disp] = [float(v) for v in A[:, columns.index(g)] * factor]
-    for c in obj_cols + val_cols:
+    # standard errors written by the validation (se_<col>, val_se_<col>): error bars
+    se_of = {c: "se_" + c for c in obj_cols if "se_" + c in columns}
+    se_of.update({c: "val_se_" + c[4:] for c in val_map.values()
+                  if "val_se_" + c[4:] in columns})
+    for c in obj_cols + val_cols + [s for s in se_of.values() if s not in val_cols]:
         table[c] = [float(v) for v in A[:, columns.index(c)]]
     tight = [tightest_constraint(columns, r) for r in A]
     table["tightest_constraint"] = [n for n, _ in tight]
@@ -361,7 +367,8 @@ def run_data(run_dir, histories=DEFAULT_HISTORIES, history_rate_hz=DEFAULT_HISTO
         "labels": labels, "margins": margins,
         "name": name or folder.name, "problem": record["problem"],
         "objectives": obj_cols, "gains": gain_display, "validation": val_cols,
-        "validation_of": val_map, "table": table, "baselines": baselines,
+        "validation_of": val_map, "standard_error_of": se_of, "table": table,
+        "baselines": baselines,
         "knee": table["solution"][knee_rows[0]] if knee_rows else None,
         "knee_note": knee_note, "idle": idle, "idle_picks": idle_picks,
         "histories": hist, "simulation_note": note,

@@ -12,7 +12,14 @@ gets, appended after its own columns:
 * ``val_<objective column>`` (``val_obj_msi_pct``, ...) and ``val_g_<constraint>``
   (``val_g_rate_limit_frac_excess``, ...), in the same units as the in-sample columns;
 * ``val_feasible``: 1 if the solution meets every constraint on the new seas, 0 if not
-  (such solutions are flagged by ``inspect`` and excluded from the picks).
+  (such solutions are flagged by ``inspect`` and excluded from the picks);
+* ``val_se_<objective column>``: the standard error of the validation score (the spread
+  of its realisations in each condition group, ``objectives.standard_error``), and
+  ``se_<objective column>``: that of the run's own (in-sample) score, from the same
+  spread for the run's realisations per group and record length (its few realisations,
+  two by default, would estimate their own spread poorly). Two solutions whose
+  objectives differ by less than about twice these errors are not told apart by the
+  seas that scored them.
 
 run.json records the settings and what was done under ``validation`` (seeds, durations,
 number of solutions, candidate-steps simulated, wall time) and the fixed-actuator ship
@@ -37,6 +44,13 @@ DEFAULT_DURATION_S = 600.0
 #: Prefix of the validation columns of front.csv.
 PREFIX = "val_"
 FEASIBLE = "val_feasible"
+#: Prefix of the in-sample standard-error columns (written by the validation too).
+SE_PREFIX = "se_"
+
+
+def is_validation_column(name):
+    """True for a front.csv column the validation writes (``val_*``, ``se_*``)."""
+    return name.startswith(PREFIX) or name.startswith(SE_PREFIX)
 
 
 def constraint_names(problem):
@@ -84,25 +98,45 @@ def has_validation(columns):
 
 
 def _original_columns(columns):
-    return [c for c in columns if not c.startswith(PREFIX)]
+    return [c for c in columns if not is_validation_column(c)]
 
 
 def score_front(run_problem_config, gains, settings, n_jobs=1, backend=None):
     """Score ``gains`` (n, n_gains) [natural units] on the validation seas of a run
     whose problem configuration is ``run_problem_config``. Returns (F, G, feasible,
-    validation problem)."""
+    validation problem, SE) with SE {"validation": (n, n_obj) standard errors of F,
+    "run": (n, n_obj) those of the run's own scores} (``objectives.standard_error``: the
+    spread of the validation's realisations, for the run's ``n_seeds`` realisations and
+    ``duration_s`` record)."""
     from optiride.problems import problem_from_config
 
     vp = problem_from_config(validation_config(run_problem_config, settings), n_jobs=n_jobs)
     vp.backend = backend
     if len(gains) == 0:
-        return np.zeros((0, vp.n_obj)), np.zeros((0, vp.n_ieq_constr)), np.zeros(0, bool), vp
+        empty = np.zeros((0, vp.n_obj))
+        return (empty, np.zeros((0, vp.n_ieq_constr)), np.zeros(0, bool), vp,
+                {"validation": empty, "run": empty})
     # F and G only (the search kernel's metrics, the full kernel's bits), in f64
     searchable = "search" in inspect.signature(vp.simulate).parameters
     result = (vp.simulate(np.asarray(gains, float), search=True, precision="f64")
               if searchable else vp.simulate(np.asarray(gains, float)))
     F, G, _ = vp.score(result)
-    return F, G, np.all(G <= 0.0, axis=1), vp
+    return F, G, np.all(G <= 0.0, axis=1), vp, _standard_errors(vp, result,
+                                                                 run_problem_config, settings)
+
+
+def _standard_errors(vp, result, run_config, settings):
+    """{"validation", "run"}: (n, n_obj) standard errors (see ``score_front``)."""
+    from optiride.objectives import objective_standard_errors
+
+    layout = vp._cached_layout()                                     # noqa: SLF001
+    weights = getattr(vp, "group_weights", None)
+    args = (result.metrics, layout, vp.settings, vp.group_index, weights)
+    val = objective_standard_errors(*args)
+    run = objective_standard_errors(
+        *args, realisations=int(run_config["n_seeds"]),
+        variance_scale=float(settings["duration_s"]) / float(run_config["duration_s"]))
+    return {"validation": val, "run": run}
 
 
 def fixed_ship_record(problem, val_problem=None):
@@ -150,7 +184,7 @@ def validate_front(folder, problem, record, settings=None, say=print, n_jobs=Non
     folder = Path(folder)
     config = record["config"]
     cols, rows = read_csv(folder / FRONT_FILE)
-    keep = [i for i, c in enumerate(cols) if not c.startswith(PREFIX)]
+    keep = [i for i, c in enumerate(cols) if not is_validation_column(c)]
     cols0 = [cols[i] for i in keep]
     rows0 = [[r[i] for i in keep] for r in rows]
     gains = np.array([[float(r[cols0.index(n)]) for n in problem.gain_names] for r in rows0])
@@ -175,13 +209,15 @@ def validate_front(folder, problem, record, settings=None, say=print, n_jobs=Non
         f"{work:.3g} candidate-steps")
     t0 = time.monotonic()
     n_jobs = problem.n_jobs if n_jobs is None else n_jobs
-    F, G, feas, vp = score_front(config, gains, settings, n_jobs=n_jobs, backend=backend)
+    F, G, feas, vp, SE = score_front(config, gains, settings, n_jobs=n_jobs, backend=backend)
     fixed = fixed_ship_record(problem, vp)
     obj_cols = list(problem.settings.objective_columns())
     g_cols = [f"g_{c}" for c in constraint_names(problem)]
-    new_cols = [PREFIX + c for c in obj_cols] + [PREFIX + c for c in g_cols] + [FEASIBLE]
+    new_cols = ([PREFIX + c for c in obj_cols] + [PREFIX + c for c in g_cols] + [FEASIBLE]
+                + [PREFIX + SE_PREFIX + c for c in obj_cols] + [SE_PREFIX + c for c in obj_cols])
     out_rows = [r + [repr(float(v)) for v in F[k]] + [repr(float(v)) for v in G[k]]
-                + [str(int(feas[k]))] for k, r in enumerate(rows0)]
+                + [str(int(feas[k]))] + [repr(float(v)) for v in SE["validation"][k]]
+                + [repr(float(v)) for v in SE["run"][k]] for k, r in enumerate(rows0)]
     text = _csv_text(cols0 + new_cols, out_rows)
     elapsed = time.monotonic() - t0
     block = {"n_seeds": settings["n_seeds"], "duration_s": settings["duration_s"],
@@ -224,7 +260,8 @@ def comparison(folder):
     val_feas = A[:, cols.index(FEASIBLE)] > 0
     shifts = {}
     for c in cols:
-        if c.startswith(PREFIX) and c != FEASIBLE and c[len(PREFIX):] in cols:
+        if c.startswith(PREFIX) and c != FEASIBLE and c[len(PREFIX):] in cols \
+                and not c.startswith(PREFIX + SE_PREFIX):
             d = A[feas, cols.index(c)] - A[feas, cols.index(c[len(PREFIX):])]
             shifts[c[len(PREFIX):]] = {"mean_shift": float(d.mean()) if len(d) else 0.0,
                                        "worst_shift": float(d.max()) if len(d) else 0.0}

@@ -1,0 +1,201 @@
+"""The ferry's generated kernel of this checkout against that of an earlier revision,
+side by side in one process (the machine is shared: compare the ratios).
+
+The earlier revision's ``optiride`` and ``problems`` are taken from this checkout's git
+history (``git archive REV``), renamed ``optiride_old`` / ``problems_old`` and imported
+beside today's package, so both generators and both kernels run in one process on the
+same inputs:
+
+* the old kernel on its own prepared loop (default vessel, one SSN 5 sea at 40 kn);
+* today's kernel with the physics the old one had (the T-foil's cavity lift of
+  ``optiride.cavitation`` switched off): on the old loop's exact inputs (sea arrays,
+  and every run-time parameter taken from the old loop by name), so that its
+  accumulators must be the old ones, bit for bit (``same_bits``), and the time ratio
+  is that of the emitted code alone (``new_over_old``; ``same_source``: the two
+  generators' sources are the same text, the package's name aside);
+* today's kernel as it runs by default (cavity lift on, its own parameters, the same
+  sea arrays): ``default_over_old`` and ``cavity_lift_cost`` (its time over the
+  cavity-lift-off kernel's, minus one).
+
+Rounds are interleaved and the best wall time of each kernel is kept; the old kernel is
+timed twice under two labels (``old_over_old_again``), which shows in the same run how
+far two timings of one kernel differ on the machine as it is.
+
+    python bench/bench_kernel_revision.py [--revision REV] [--rounds N] [--json]
+
+The default revision, 5140628, is main as it was before the actuators became one list
+and the calibration an effective area.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib
+import io
+import json
+import os
+import re
+import subprocess
+import sys
+import tarfile
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+REVISION = "5140628"
+_RENAME = re.compile(r"\b(from|import) (optiride|problems)(\.|\b)")
+
+
+def import_revision(revision, folder):
+    """Import ``revision``'s ``optiride`` and ``problems`` as ``optiride_old`` and
+    ``problems_old`` (unpacked under ``folder``); returns ``optiride_old``."""
+    blob = subprocess.run(["git", "archive", "--format=tar", revision, "optiride", "problems"],
+                          cwd=HERE.parent, capture_output=True, check=True).stdout
+    with tarfile.open(fileobj=io.BytesIO(blob)) as tar:
+        tar.extractall(folder, filter="data")
+    for name in ("optiride", "problems"):
+        (Path(folder) / name).rename(Path(folder) / f"{name}_old")
+        for py in (Path(folder) / f"{name}_old").rglob("*.py"):
+            py.write_text(_RENAME.sub(lambda m: f"{m[1]} {m[2]}_old{m[3]}", py.read_text()))
+    sys.path.insert(0, str(folder))
+    return importlib.import_module("optiride_old")
+
+
+def _without_cavity_lift(vessel):
+    """The vessel with every actuator's cavity lift switched off (the physics before
+    ``optiride.cavitation``)."""
+    return dataclasses.replace(vessel, actuators=tuple(
+        dataclasses.replace(a, physics=dataclasses.replace(a.physics, cavity_lift=False))
+        for a in vessel.actuators))
+
+
+class _Kernel:
+    """One generated kernel called on fixed inputs: ``call()`` -> accumulators."""
+
+    def __init__(self, kernel_module, layout, metrics_module, arrays, n_transient, gains,
+                 threads):
+        n_acc = len(metrics_module.accumulators(layout.metrics))
+        self.names = metrics_module.accumulators(layout.metrics)
+        self.layout = layout
+        self.fn = kernel_module.get_kernel(layout, False)
+        lanes = kernel_module.vector_lanes("f64")
+        n = gains.shape[0]
+        n_pad = -(-n // lanes) * lanes
+        self.gains = np.zeros((n_pad, gains.shape[1]))
+        self.gains[:n] = gains
+        self.arrays, self.n_transient = arrays, n_transient
+        self.tasks = kernel_module.task_table(n, 1, threads, vector=lanes)
+        self.shape = (1, n_pad, n_acc)
+        self.n = n
+
+    def call(self):
+        acc = np.zeros(self.shape)
+        div = np.zeros(self.shape[:2], dtype=np.bool_)
+        self.fn(self.gains, *self.arrays, self.n_transient, acc, div, np.zeros((1, 1, 1, 1)),
+                self.tasks)
+        return {k: acc[0, :self.n, i] for i, k in enumerate(self.names)}
+
+
+def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
+    """The three kernels timed (see the module's doc); a dict of figures."""
+    sys.path.insert(0, str(HERE))
+    from bench_simulator import population
+
+    import numba
+
+    from optiride import BatchSimulator, SeaCondition, default_vessel, kernel, metrics
+    from optiride.loopset import single_stack
+
+    old = import_revision(revision, tempfile.mkdtemp(prefix="optiride-revision-"))
+    from optiride_old import kernel as old_kernel
+    from optiride_old import metrics as old_metrics
+    from optiride_old.loopset import single_stack as old_single_stack
+
+    sea = dict(duration_s=duration_s, transient_s=50.0)
+    old_loop = old.BatchSimulator(old.default_vessel(),
+                                  old.SeaCondition(40, 5, seed=0, **sea)).loops[0]
+    old_stack = old_single_stack(old_loop)
+    arrays = old_stack.inputs("f64")
+    old_params = dict(zip(old_kernel.parameter_names(old_loop.layout), arrays[0][0]))
+    g = np.ascontiguousarray(population(n))
+    threads = numba.get_num_threads()
+
+    kernels = {"old": _Kernel(old_kernel, old_loop.layout, old_metrics, arrays,
+                              old_stack.n_transient, g, threads)}
+    for label, vessel in (("new", _without_cavity_lift(default_vessel())),
+                          ("default", default_vessel())):
+        loop = BatchSimulator(vessel, SeaCondition(40, 5, seed=0, **sea)).loops[0]
+        stack = single_stack(loop)
+        names = kernel.parameter_names(loop.layout)
+        params = stack.params.copy()
+        if label == "new":      # the old loop's parameters, by name; none may be missing
+            missing = [k for k in names if k not in old_params]
+            if missing:
+                raise SystemExit(f"bench_kernel_revision: parameters new since {revision} "
+                                 f"with the cavity lift off: {missing}")
+            params[0] = [old_params[k] for k in names]
+            if np.array_equal(params, arrays[0]):     # the same run-time vector: share it
+                params = arrays[0]
+        kernels[label] = _Kernel(kernel, loop.layout, metrics, (params, *arrays[1:]),
+                                 old_stack.n_transient, g, threads)
+        if kernels[label].gains.shape == kernels["old"].gains.shape:
+            kernels[label].gains = kernels["old"].gains   # the same memory for every kernel
+
+    # the emitted source, the package's name aside
+    sources = {"old": old_kernel.generate_source(old_loop.layout, False).replace(
+        "optiride_old", "optiride"), "new": kernel.generate_source(kernels["new"].layout, False)}
+    # the noise floor: the old kernel timed a second time under another label
+    kernels["old_again"] = kernels["old"]
+    first = {k: kern.call() for k, kern in kernels.items() if k != "old_again"}
+    common = [k for k in first["old"] if k in first["new"]]
+    same = all(np.array_equal(first["old"][k], first["new"][k]) for k in common)
+    best = dict.fromkeys(kernels, float("inf"))
+    order = ("old", "new", "default", "old_again", "old_again", "default", "new", "old")
+    for _ in range(rounds):
+        for label in order:
+            time.sleep(0.03)
+            t0 = time.perf_counter()
+            kernels[label].call()
+            best[label] = min(best[label], time.perf_counter() - t0)
+    work = n * old_loop.n_steps
+    rate = {k: work / v for k, v in best.items()}
+    return {"unit": "candidate-steps/s", "candidates": n, "steps": int(old_loop.n_steps),
+            "threads": threads, "revision": revision,
+            "old": rate["old"], "new": rate["new"], "default": rate["default"],
+            "new_over_old": rate["new"] / rate["old"],
+            "default_over_old": rate["default"] / rate["old"],
+            "cavity_lift_cost": best["default"] / best["new"] - 1.0,
+            "old_over_old_again": rate["old"] / rate["old_again"],
+            "same_bits": bool(same), "same_source": sources["old"] == sources["new"], "accumulators_compared": len(common),
+            "accumulators_new_only": [k for k in first["new"] if k not in first["old"]],
+            "rounds": rounds,
+            "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--revision", default=REVISION, help="the earlier revision (git)")
+    ap.add_argument("--rounds", type=int, default=20)
+    ap.add_argument("--candidates", type=int, default=512)
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args(argv)
+    r = run(a.revision, a.rounds, a.candidates)
+    if a.json:
+        print(json.dumps(r, indent=2))
+        return
+    print(f"kernel of {r['revision']:<9}           {r['old']:.4g} {r['unit']}\n"
+          f"today's, cavity lift off      {r['new']:.4g}  ratio {r['new_over_old']:.3f}  "
+          f"same bits: {r['same_bits']} ({r['accumulators_compared']} accumulators), "
+          f"same source: {r['same_source']}\n"
+          f"today's default (cavity lift) {r['default']:.4g}  ratio "
+          f"{r['default_over_old']:.3f}  (cavity lift costs {100 * r['cavity_lift_cost']:.1f} %)\n"
+          f"the old kernel against itself: {r['old_over_old_again']:.3f}; "
+          f"{r['threads']} threads, load {r['load_average_1min']:.1f}")
+
+
+if __name__ == "__main__":
+    main()
