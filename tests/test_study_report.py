@@ -178,9 +178,10 @@ def test_stored_histories_equal_a_fresh_simulation(page_file, runs):
 def test_reference_report_is_committed_small_and_complete():
     page = REFERENCE / "report.html"
     assert page.is_file()
-    # < 6 MB: 500 solutions, each with its 7 validation columns and the 4 stall and
-    # ventilation metrics, and 10 histories (5.14 MB)
-    assert page.stat().st_size < 6_000_000
+    # < 6.5 MB: 500 solutions, each with its 7 validation columns, the 6 standard
+    # errors of its objectives and the 4 stall and ventilation metrics, and 10
+    # histories (6.04 MB; 5.91 MB before the standard errors, a budget of 6 MB)
+    assert page.stat().st_size < 6_500_000
     run = page_data(page)["runs"][0]
     cols, A = read_front(REFERENCE)
     # the reference's front is its archive, capped at 5 x its population of 100
@@ -388,14 +389,15 @@ def test_validation_toggle_switches_the_front(loaded, runs):
     page.check("#val-toggle")
     x = page.evaluate("() => document.getElementById('pairs').data[0].x")
     assert np.allclose(x, A[:, cols.index("val_msi_pct")])
-    # the standard errors as error bars, those of the scores shown
+    # the standard errors as error bars, those of the scores shown (written to 3
+    # significant digits: 5e-3 relative)
     ex = page.evaluate("() => document.getElementById('pairs').data[0].error_x.array")
-    assert np.allclose(ex, A[:, cols.index("val_se_msi_pct")], rtol=1e-3)
+    assert np.allclose(ex, A[:, cols.index("val_se_msi_pct")], rtol=5e-3)
     page.uncheck("#val-toggle")
     x = page.evaluate("() => document.getElementById('pairs').data[0].x")
     assert np.allclose(x, A[:, cols.index("obj_msi_pct")])
     ey = page.evaluate("() => document.getElementById('pairs').data[0].error_y.array")
-    assert np.allclose(ey, A[:, cols.index("se_obj_cavitation_frac")], rtol=1e-3)
+    assert np.allclose(ey, A[:, cols.index("se_obj_cavitation_frac")], rtol=5e-3)
     assert not problems, problems
 
 

@@ -211,21 +211,31 @@ def solution_record(folder, record, columns, row, gain_names, layout=None):
     front.csv row, for the page's download button (``layout``: the run's closed loop,
     ``optiride.study.plc.run_layout``, rebuilt when not given and the problem's loop is a
     layout)."""
+    from .validation import is_validation_column
+
     values = dict(zip(columns, (float(v) for v in row)))
     gains = {n: values[n] for n in gain_names}
     obj_cols = [c for c in columns if c.startswith("obj_") and not c.endswith("_val")]
     first_metric = columns.index("feasible") + 1 if "feasible" in columns else len(columns)
     config = record["config"]
     rate = 1.0 / config["dt_s"]
-    return {
+    out = {
         "run": str(folder), "problem": record["problem"], "pick": "report",
         "weights": None, "max_effort": None, "front_solution": int(values["solution"]),
         "gains": gains, "objectives": {c: values[c] for c in obj_cols},
-        "metrics": {c: values[c] for c in columns[first_metric:]},
+        "metrics": {c: values[c] for c in columns[first_metric:]
+                    if not is_validation_column(c)},
         "objective_settings": config["objectives"], "conditions": record["conditions"],
         "controller": run_controller(folder, record, gains, rate, layout=layout),
         "git_revision": record.get("git_revision"), "versions": record.get("versions"),
     }
+    # as ``optiride export`` has them: the validation's columns apart (an error to 3
+    # significant digits)
+    val = {c: (_round([values[c]], 3)[0] if c.startswith(("se_", "val_se_")) else values[c])
+           for c in columns if is_validation_column(c)}
+    if val:
+        out["validation"] = val
+    return out
 
 
 def _provenance(folder, record):
@@ -324,8 +334,10 @@ def run_data(run_dir, histories=DEFAULT_HISTORIES, history_rate_hz=DEFAULT_HISTO
     se_of = {c: "se_" + c for c in obj_cols if "se_" + c in columns}
     se_of.update({c: "val_se_" + c[4:] for c in val_map.values()
                   if "val_se_" + c[4:] in columns})
-    for c in obj_cols + val_cols + [s for s in se_of.values() if s not in val_cols]:
+    for c in obj_cols + val_cols:
         table[c] = [float(v) for v in A[:, columns.index(c)]]
+    for c in se_of.values():                  # an error's own digits: 3 are plenty
+        table[c] = _round(A[:, columns.index(c)], 3)
     tight = [tightest_constraint(columns, r) for r in A]
     table["tightest_constraint"] = [n for n, _ in tight]
     table["tightest_g"] = [g for _, g in tight]

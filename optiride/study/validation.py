@@ -97,6 +97,11 @@ def has_validation(columns):
     return FEASIBLE in columns
 
 
+def has_standard_errors(columns):
+    """True if front.csv's ``columns`` hold the objectives' standard errors."""
+    return any(c.startswith(PREFIX + SE_PREFIX) for c in columns)
+
+
 def _original_columns(columns):
     return [c for c in columns if not is_validation_column(c)]
 
@@ -303,16 +308,17 @@ def _unit(name):
 
 
 def ensure(folder, problem, record, settings=None, say=print):
-    """Validate the front of a run that lacks validation columns (``inspect`` of an
-    older run), holding the run's lock, and write run.json; a no-op when the columns
-    are there or the settings turn it off. Returns True if it validated."""
+    """Validate the front of a run that lacks validation columns or their standard
+    errors (``inspect`` of an older run), holding the run's lock, and write run.json; a
+    no-op when the columns are there or the settings turn it off. Returns True if it
+    validated."""
     from .lock import RunLock
     from .results import write_run_json
 
     folder = Path(folder)
     cols, _ = read_csv(folder / FRONT_FILE)
     settings = settings_of(record) if settings is None else settings
-    if has_validation(cols) or settings["n_seeds"] == 0:
+    if (has_validation(cols) and has_standard_errors(cols)) or settings["n_seeds"] == 0:
         return False
     try:
         lock = RunLock(folder).__enter__()
