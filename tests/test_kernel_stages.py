@@ -1,0 +1,331 @@
+"""The ferry kernel's generator in stages, and its optional physics as objects.
+
+The truth for the first tests is the generator as it was before it was written in
+stages: the sha256 of the source it generated, and of the run-time parameter vectors
+(names and values) it asked for, for every kind of layout the package builds (the
+default ferry with every metric, the search mode's registry subsets, histories, single
+precision, a third actuator, the bare hull, the seed-literal ferry, every optional
+physics switched off one at a time, the sizing problem's design columns, a second
+controller input, a sway-roll fin plant with a radiation memory term and an odd-order
+filter). The stages must emit the same bytes: the kernel computes what it computed,
+in the same order (``tests/test_core_reference.py`` holds it to the plain reference).
+
+The values are taken on a loop whose discretised blocks are fixed numbers (not a ZOH
+of the plant, whose last bits would depend on the machine's linear algebra), so a
+hash of their ``repr`` is a property of the generator alone.
+
+The last tests hold the design's point: every physics switch of ``FoilModel`` has
+exactly one physics object (``optiride.foil_terms.PHYSICS``), and what an object
+declares as its parameter names is, for every actuator of these layouts, exactly the
+names of the values it computes, in the same order.
+"""
+
+import dataclasses
+import hashlib
+
+import numpy as np
+import pytest
+
+from optiride import kernel
+from optiride.heave_pitch import vessel_layout
+from optiride.layout import (Actuator, Controller, ControllerInput, Filter, FoilModel, Layout,
+                             Output, Plant)
+from optiride.loop import prepare_loop
+from optiride.metrics import actuator_metrics, needed, signal_metrics
+from optiride.vessel import default_vessel, seed_vessel
+
+
+def _third_actuator_vessel(vessel):
+    """The ferry with a second T-foil (3 m^2, 20 m ahead of the c.o.g., 2.5 m deep): as
+    ``bench/bench_simulator.py``'s ``third_actuator_vessel``."""
+    second = dataclasses.replace(vessel.actuator("tfoil"), name="tfoil2", prefix="t2",
+                                 area=3.0, x=20.0, depth=2.5)
+    return dataclasses.replace(vessel, actuators=vessel.actuators + (second,))
+
+
+def _with_physics(layout, name, **changes):
+    """``layout`` with actuator ``name``'s FoilModel changed."""
+    acts = tuple(dataclasses.replace(a, physics=dataclasses.replace(a.physics, **changes))
+                 if a.name == name else a for a in layout.actuators)
+    return dataclasses.replace(layout, actuators=acts)
+
+
+def _with_actuator(layout, name, **changes):
+    acts = tuple(dataclasses.replace(a, **changes) if a.name == name else a
+                 for a in layout.actuators)
+    return dataclasses.replace(layout, actuators=acts)
+
+
+def _sway_roll_memory_layout():
+    """A sway-roll plant with a two-state radiation memory term, a roll fin with flow
+    terms, orbital velocity, stall and a section fit, and a third-order filter (an odd
+    modal block): structure the ferry does not have."""
+    plant = Plant(("sway", "roll"), ("m", "rad"), mass=((900.0, 40.0), (40.0, 6.0e4)),
+                  damping=((200.0, 30.0), (30.0, 9.0e3)), stiffness=((0.0, 0.0), (0.0, 5.0e4)),
+                  memory=(((-1.0, 0.5), (-0.5, -1.0)), ((1.0, 0.0), (0.0, 2.0)),
+                          ((3.0, 0.0), (0.0, 4.0))))
+    n = plant.n_states
+    z = 2.5
+    fin = Actuator("fin", "fn", "fin", area=1.2, cl_alpha=3.0, force=(1.0, -z), depth=2.5,
+                   immersion=(0.0,) * n, eta_x=0.0, incidence=(0.0, 0.0, 0.7, 0.0, 0.0, 0.0),
+                   flow_velocity=(0.0, 1.0, 0.0, -z, 0.0, 0.0), angle_min=-0.4,
+                   angle_max=0.4, rate_max=0.35, servo_time=0.1, sign=1.0,
+                   physics=FoilModel(section_fit=(0.4, 0.1, 6.0, 2.0), a0=6.0,
+                                     section_cl_alpha=3.0, stall=(1.0, 0.03),
+                                     emergence=(0.6, 0.0), orbital=True))
+    roll = Output("roll", "rad", (0.0, 0.0, 1.0, 0.0, 0.0, 0.0), (0.0, 0.0),
+                  ("rad_per_rad", "rad_per_rad_s", "rad_s_per_rad"), history="roll_rad",
+                  diverge_above=10.0)
+    rate = Output("roll_rate", "rad/s", (0.0, 0.0, 0.0, 1.0, 0.0, 0.0), (0.0, 0.3),
+                  ("s", "", "s2"))
+    filt = Filter("roll_f", "roll", (1.0, 0.0, 0.0), (1.0, 2.0, 3.0, 4.0), "rad",
+                  history="roll_f_rad")
+    metrics = (signal_metrics("roll", "rad", "rad") + actuator_metrics(fin)
+               + signal_metrics("roll_f", "rad", "rad"))
+    metrics = tuple(dataclasses.replace(m, quantities=tuple(
+        "filt:roll_f" if q == "out:roll_f" else q for q in m.quantities)) for m in metrics)
+    ctrl = Controller("fin", (ControllerInput("roll"), ControllerInput("roll_rate", ("p", "d"))),
+                      bias=True)
+    return Layout(plant, (fin,), (roll, rate), (ctrl,), metrics, filters=(filt,),
+                  name="sway-roll with memory")
+
+
+def _variants():
+    """{name: (layout, record, precision)} of every layout kind the hashes cover."""
+    from optiride.objectives import metrics_needed
+    from optiride.problems import make_problem
+    from optiride.problems.sizing import sizing_design
+
+    ferry = default_vessel()
+    full = vessel_layout(ferry)
+    paper = make_problem("paper", duration_s=60.0, transient_s=10.0)
+    search = vessel_layout(ferry, metrics=needed(full.metrics, paper.search_metric_names()))
+    smooth = make_problem("paper", objectives={"sickness": "msdv", "cavitation": "smooth"},
+                          duration_s=60.0, transient_s=10.0)
+    search_smooth = vessel_layout(ferry, metrics=needed(full.metrics,
+                                                        smooth.search_metric_names()))
+    sizing = vessel_layout(ferry, design=sizing_design(ferry))
+    sizing_search = vessel_layout(ferry, design=sizing_design(ferry), metrics=needed(
+        full.metrics, metrics_needed(sizing, make_problem("sizing").settings)))
+    three = vessel_layout(_third_actuator_vessel(ferry))
+    v = {
+        "ferry": (full, False, "f64"),
+        "ferry_record": (full, True, "f64"),
+        "ferry_f32": (full, False, "f32"),
+        "ferry_f32_record": (full, True, "f32"),
+        "search": (search, False, "f64"),
+        "search_f32": (search, False, "f32"),
+        "search_record": (search, True, "f64"),
+        "search_smooth": (search_smooth, False, "f64"),
+        "third_actuator": (three, False, "f64"),
+        "third_actuator_record": (three, True, "f64"),
+        "bare_hull": (vessel_layout(ferry.without_actuators()), False, "f64"),
+        "bare_hull_record": (vessel_layout(ferry.without_actuators()), True, "f64"),
+        "seed_ferry": (vessel_layout(seed_vessel()), False, "f64"),
+        "seed_ferry_record": (vessel_layout(seed_vessel()), True, "f32"),
+        "pitch_pid": (vessel_layout(ferry, "wva-pitch-pid"), False, "f64"),
+        "sizing": (sizing, False, "f64"),
+        "sizing_f32": (sizing, False, "f32"),
+        "sizing_search": (sizing_search, False, "f64"),
+        "cavity_lift_off": (_with_physics(full, "tfoil", cavity_lift=False), False, "f64"),
+        "stall_off": (_with_physics(full, "tfoil", stall=None), False, "f64"),
+        "smith_off": (_with_physics(full, "tfoil", smith=False), False, "f64"),
+        "orbital_off": (_with_physics(full, "tfoil", orbital=False), False, "f64"),
+        "emergence_off": (_with_physics(full, "tfoil", emergence=None), False, "f64"),
+        "free_surface_on": (_with_physics(full, "tfoil", emergence=(0.8, 1.6)), False, "f64"),
+        "free_surface_sizing": (_with_physics(sizing, "tfoil", emergence=(0.8, 1.6)), False,
+                                "f64"),
+        "section_fit_off": (_with_physics(full, "tfoil", section_fit=None, cavity_lift=False),
+                            False, "f64"),
+        "tfoil_no_cavitation": (_with_physics(full, "tfoil", cavitates=False,
+                                              cavity_lift=False), False, "f64"),
+        "flaps_cavitate": (_with_physics(full, "flaps", cavitates=True), False, "f64"),
+        "no_flow_terms": (_with_physics(_with_actuator(full, "tfoil", flow_velocity=None),
+                                        "tfoil", orbital=False), False, "f64"),
+        "sway_roll_memory": (_sway_roll_memory_layout(), False, "f64"),
+        "sway_roll_memory_record": (_sway_roll_memory_layout(), True, "f32"),
+    }
+    return v
+
+
+def _fixed_loop(layout):
+    """A loop of ``layout`` at 15 m/s, dt 0.05 s, whose discretised plant and filters are
+    fixed numbers (see the module doc)."""
+    n, m = layout.plant.n_states, layout.plant.n_dof
+    ad = np.arange(n * n, dtype=float).reshape(n, n) / 7.0 + 0.25
+    bd = np.arange(n * m, dtype=float).reshape(n, m) / 11.0 - 0.5
+    filters = []
+    for f in layout.filters:
+        k = len(f.den) - 1
+        filters.append((np.arange(k * k, dtype=float).reshape(k, k) / 3.0 - 1.0,
+                        np.arange(k, dtype=float) / 5.0 + 0.1,
+                        np.arange(k, dtype=float) / 9.0 - 0.3, 0.125))
+    z = np.zeros((3, m))
+    return prepare_loop(layout, dt=0.05, speed=15.0, n_transient=0, force_out=z, force_mid=z,
+                        eta=np.zeros((3, len(layout.actuators))),
+                        discrete=(ad, bd, tuple(filters)))
+
+
+def _sha(text):
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def fingerprints(name, layout, record, precision):
+    """(source, parameter names, parameter values) sha256 of one variant."""
+    src = kernel.generate_source(layout, record, kernel.CHUNK, precision)
+    names = kernel.parameter_names(layout)
+    values = kernel.parameter_values(layout, _fixed_loop(layout))
+    assert len(values) == len(names), name
+    return (_sha(src), _sha("\n".join(names)),
+            _sha("\n".join(repr(float(x)) for x in values)))
+
+
+#: The fingerprints of the generator before it was written in stages.
+EXPECTED = {
+    'ferry': (
+        '38e3d8a9026629c03740dd993e1996537193934be1887e7096c3fd9c75b0451c',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'ferry_record': (
+        '0afceb9d300a29ee54e0f528ac4c081b7ebeeec6f224a477f2356cd0c6892f56',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'ferry_f32': (
+        '79854980b12fbcba16c34f55be24cf814ff5861b83a445ede45cc73f4d58fe89',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'ferry_f32_record': (
+        'c930a45970e125edaa34ce55db92edba7d035a409da203c840d687afed7e7175',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'search': (
+        '647e4ba41f16dd1950509466e43f7998fd88823a0308868748726f2dc3d2fdec',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
+    'search_f32': (
+        '93de73db3102d3ad4ab5e0558eae9aa1729ce3c11d8bcaf0d96afc8b16eddc56',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
+    'search_record': (
+        '029c3a4ec7034ddd205a93f005c6d456f1bf920d9c603e478b58f14e88b734bb',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
+    'search_smooth': (
+        '2a7f88aa06f3d20d7bbacbaca95126ae04f98c3b549d6b862f6cbad708919a03',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
+    'third_actuator': (
+        '8d5426c2bf42ecd0343685feccd71443779b09c39f4062dc717367804354080c',
+        '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
+        '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
+    'third_actuator_record': (
+        '545830a212a6125ab532967f5d11c8d44a7112fd62b7ff423edfdea5b7139d02',
+        '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
+        '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
+    'bare_hull': (
+        'dfa6f2cd1d40af73d258c5e6b259c1424648378d39cadefc2bb576e7103d17e5',
+        '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
+        'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
+    'bare_hull_record': (
+        '97bdb8bef895cb3dd59ec9f9da766cf4d83da041cb445013bd11915dd1715f49',
+        '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
+        'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
+    'seed_ferry': (
+        '5f6cfb9ed20b85668ae71e38ad39cb2b99c330d248cabedf3cf1449a64052f6a',
+        'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
+        'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
+    'seed_ferry_record': (
+        '4426974db9887f9c8eb6b9161e7e59df5e0fa2364bbef5df8729b07ed0ce3340',
+        'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
+        'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
+    'pitch_pid': (
+        '7882651487c1bdc351206711ed5fcb22f4f1484f0a73a00d5d20fb2e55f58524',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'sizing': (
+        '6cf4fdd4a4f18315633168e79eb4f783d0d6765ea3320957530a506848730dc4',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'sizing_f32': (
+        'd22bd8e2d908b202bfd43dbd652c3490bbe4837562c9f47bed30466fb9864722',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'sizing_search': (
+        '9bbde1aa9fc55c8a763fca25eb9206bed31824ec083c06ead170bd961d57e6fa',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
+    'cavity_lift_off': (
+        '56632ff4ea1c3854cf9ee9561ba8a43ecc884148bcc452acf499f35e95f3337c',
+        'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
+        'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
+    'stall_off': (
+        '73aeb18814d51963e05ee94e5f9884d7d6d65b18016e45e51a32034d93f2630b',
+        '13eae79507aa37c651297fa094f6db38d42667d09b04b5f0d5c22c468e58ba55',
+        'a4cba7da7a8947d3f23ffa1b4c4219e7de05f421ca20dbdf8109f3e29d868989'),
+    'smith_off': (
+        '8bfd98a27fa47d2d5454d707db262d26e7d79a29d38f01a715da5d4423261cfc',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'orbital_off': (
+        '4ce6195d29e7a7a1c13ef33beaec346fb13794210f050de6b3c221da7ae37e6b',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'emergence_off': (
+        'd75df11420d858cc6dfb5e99f628c8be4ed07dee09901ee248578be21948d11d',
+        'ad3f60aa31637d90805ecef74224267c7557a81fff0c637292cd1907c3cf5f14',
+        'db04ffaab1563a5e38aa8d751ed72c8090686c41879bc2f09ef80c7019be34b4'),
+    'free_surface_on': (
+        'cb457877d5c69b7ffc6975cc18060c7d6d99fa58692c830d60969b3968ed62b5',
+        'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
+        'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
+    'free_surface_sizing': (
+        '0a768832075370bfcb3584babec35102f4ea3cbd11032b330716a1135aa6298d',
+        'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
+        'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
+    'section_fit_off': (
+        'd5e3bf38ef9436770e4d1bb508ecd14d20c932e0987adc9c54b5a629b6621b6f',
+        '5f2a25d7b986575488bf0c795b4d392d6ad8b4fa4a4c1fe2b3254b884820c382',
+        '0742ca970173eabed769bedc3ee63634b2aa7a500888463e9ef273961e582295'),
+    'tfoil_no_cavitation': (
+        'ac2386cf07a52892fd5edfce59e7ddc8cf3c9453fa77ffaf209142c62361b325',
+        'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
+        'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
+    'flaps_cavitate': (
+        'f7611f6e3143e15bfcf3ebbbbf247d637f49f8d74e7a1da780d0f862ccca9207',
+        '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
+        'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
+    'no_flow_terms': (
+        '773a76214c807d4cd7324b243312cf2efe8a087f40332ae642f0d24b69a9635a',
+        'ee666647f6078fcb8810954dff1caeb216f3d6ed8b5668e8c91003fcc20f2d4d',
+        '16dcb4211deb8b5f46ae504880518f05c3cef3452e3e9aeedf277a2dbd3ed65e'),
+    'sway_roll_memory': (
+        '4c86a5f8f156955cac729448232c3e5386995f7f4f5a685a91a126e56ba0da07',
+        '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
+        '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
+    'sway_roll_memory_record': (
+        '0b0f12b2f6fb6bea5f446e3d9b148f6993ee46c3b68508263ad14d46224cd4fc',
+        '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
+        '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
+}
+
+
+@pytest.fixture(scope="module")
+def variants():
+    return _variants()
+
+
+def test_every_variant_generates_the_same_source_and_parameters(variants):
+    assert set(variants) == set(EXPECTED)
+    bad = []
+    for name, (layout, record, precision) in variants.items():
+        got = fingerprints(name, layout, record, precision)
+        for what, g, e in zip(("source", "parameter names", "parameter values"), got,
+                              EXPECTED[name]):
+            if g != e:
+                bad.append(f"{name}: {what}")
+    assert not bad, "changed: " + ", ".join(bad)
+
+
+if __name__ == "__main__":          # print the fingerprints (to refresh EXPECTED)
+    for key, (lay, rec, prec) in _variants().items():
+        print(f"    {key!r}: {fingerprints(key, lay, rec, prec)!r},")
