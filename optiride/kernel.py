@@ -54,7 +54,6 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib.util
-import math
 import os
 import re
 import sys
@@ -64,10 +63,11 @@ from pathlib import Path
 import numpy as np
 
 from .actuators import CAVITATION_SMOOTH_WIDTH, servo_factor
-from .cavitation import PARTIAL_CAVITY_LIMIT, SUPERCAVITATING_LIFT_RATIO
-from .constants import G, P_ATM_KPA, P_VAPOUR_KPA, RHO_SEA
+from .constants import G, RHO_SEA
 from .controllers import pid_coefficients
 from .drag import drag_coefficients
+from .foil_terms import (CAVITATION, CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SECTION_FIT, SMITH,
+                         STALL, physics_names, physics_values, sigma_at_zero_head)
 from .metrics import accumulators
 
 CHUNK = 64
@@ -168,6 +168,15 @@ def task_table(n, n_records, threads=1, width=CHUNK, vector=None):
 
 
 # -- names of parameters and history signals ----------------------------------------
+#: Every actuator's core parameters (after ``a<i>_``): lift gain, still-water depth,
+#: stroke, rate step, servo factor and its inverse, feedback sign, the cavitation-
+#: inception fit (``foil_terms.SectionFit.inception``: cc = c0 - sigma_0, c1, c2),
+#: area A_0, rate limit, drag coefficients and speed; its optional physics' follow
+#: (``optiride.foil_terms.PHYSICS``).
+ACTUATOR_PARAMETERS = ("g", "h0", "lo", "hi", "r", "lag", "ilag", "sign", "cc", "c1", "c2",
+                       "A0", "rm", "dq", "di", "du")
+
+
 def parameter_names(layout):
     """The run-time parameters of the kernel of ``layout``, in ``params`` order."""
     names = ["inv_u", "sig1", "inv_w", "d_a", "d_b", "k_t", "dt"]
@@ -185,9 +194,8 @@ def parameter_names(layout):
         names += [f"fq_{fi}_{i}" for i in range(k)] + [f"fo_{fi}_{i}" for i in range(k)]
         names.append(f"fd_{fi}")
     for ai, a in enumerate(layout.actuators):
-        names += [f"a{ai}_{s}" for s in ("g", "h0", "lo", "hi", "r", "lag", "ilag", "sign",
-                                          "cc", "c1", "c2", "A0", "rm", "dq", "di", "du")]
-        names += [f"a{ai}_{s}" for s in _physics_parameters(a.physics)]
+        names += [f"a{ai}_{s}" for s in ACTUATOR_PARAMETERS]
+        names += [f"a{ai}_{s}" for s in physics_names(a)]
         names += [f"af_{ai}_{i}" for i, c in enumerate(a.force) if _code(c) == 2]
         names += [f"am_{ai}_{i}" for i, c in enumerate(a.immersion) if _code(c) == 2]
         names += [f"ai_{ai}_{i}" for i, c in enumerate(a.incidence) if _code(c) == 2]
@@ -196,59 +204,11 @@ def parameter_names(layout):
     return tuple(names)
 
 
-def _physics_parameters(ph):
-    """Names (after ``a<i>_``) of an actuator's physics parameters (``FoilModel``)."""
-    names = []
-    if ph.section_fit is not None:
-        names.append("c3")
-    if ph.stall is not None:
-        names += ["s1", "s2", "s4", "sa"]
-    if ph.emergence is not None:
-        names.append("ird")
-        if ph.emergence[1] > 0:
-            names.append("ich")
-    if ph.cavity_lift:
-        names += ["sg0", "kb", "ka"]
-    return names
-
-
-def _physics_values(a, deg, sig0):
-    """{name: value} of an actuator's cavitation fit and physics parameters: -Cp,min -
-    sigma = cc + |e| (c1 + |e| (c2 + |e| c3)) - sig1 h_s with e the (stalled) effective
-    incidence [rad] (the section's fit scaled by (C_La / a0)^n, since alpha_2D =
-    C_L / a0 = e C_La / a0), or the seed's quadratic in degrees at the effective
-    incidence; stall: s1 = alpha_s - blend, s2 = alpha_s + blend, s4 = 1 / (4 blend),
-    sa = alpha_s [rad]; emergence: ird = 1 / ramp depth [1/m] (a product in the step loop,
-    not a division per foil and step), ich = 1 / chord [1/m]; cavity lift
-    (``optiride.cavitation``): sg0 = sigma at zero head [-] (sigma = sg0 + sig1 h_s),
-    kb = 2 K C_La / a0 (the partial-cavity limit's sigma is kb |e|) and ka = C_La / a0
-    (alpha_2D = ka |e|)."""
-    ph = a.physics
-    v = {}
-    if ph.section_fit is not None:
-        kappa = ph.section_cl_alpha / ph.a0
-        c0, c1, c2, c3 = ph.section_fit
-        v.update(c0=c0, c1=c1 * kappa, c2=c2 * kappa ** 2, c3=c3 * kappa ** 3)
-    else:
-        v.update(c0=a.cpmin[0], c1=a.cpmin[1] * deg, c2=a.cpmin[2] * deg * deg)
-    if ph.stall is not None:
-        a_s, blend = ph.stall_angle, ph.stall[1]
-        v.update(s1=a_s - blend, s2=a_s + blend, s4=1.0 / (4.0 * blend), sa=a_s)
-    if ph.emergence is not None:
-        v["ird"] = 1.0 / ph.emergence[0]
-        if ph.emergence[1] > 0:
-            v["ich"] = 1.0 / ph.emergence[1]
-    if ph.cavity_lift:
-        kappa = ph.section_cl_alpha / ph.a0
-        v.update(sg0=sig0, kb=2.0 * PARTIAL_CAVITY_LIMIT * kappa, ka=kappa)
-    return v
-
-
 def parameter_values(layout, loop):
     """``params`` for ``layout`` on a prepared loop (``optiride.loop.PreparedLoop``)."""
     dt, speed = loop.dt, loop.speed
     q_dyn = 0.5 * RHO_SEA * speed * speed
-    sig0 = (P_ATM_KPA - P_VAPOUR_KPA) / q_dyn          # sigma = sig0 + sig1 h
+    sig0 = sigma_at_zero_head(speed)                   # sigma = sig0 + sig1 h
     d_a, d_b, k_t = pid_coefficients(layout.pid.derivative_filter_s,
                                      layout.pid.tracking_time_s, dt)
     v = {"inv_u": 1.0 / speed, "sig1": RHO_SEA * G / q_dyn,
@@ -270,11 +230,12 @@ def parameter_values(layout, loop):
         v.update({f"fq_{fi}_{i}": sbd[i] for i in range(k)})
         v.update({f"fo_{fi}_{i}": sc[i] for i in range(k)})
         v[f"fd_{fi}"] = float(sd)
-    deg = 180.0 / math.pi
     need = {q for _, q in accumulators(layout.metrics)}
     for ai, a in enumerate(layout.actuators):
         lag = servo_factor(a.servo_time, dt)
-        ph = _physics_values(a, deg, sig0)
+        # -Cp,min - sigma = cc + |e| (c1 + |e| (c2 + ...)) - sig1 h_s at the effective
+        # incidence e (optiride.foil_terms.SectionFit)
+        c0, c1, c2, _ = SECTION_FIT.inception(a)
         # size and drag (optiride.drag): A_0 [m^2], rate limit [rad/s], D = dq f + di L^2
         # [kN] at this speed (0 when no metric needs the drag), U [m/s]
         dq, di = (drag_coefficients(a.area, a.cl_alpha, speed, a.physics.a0)
@@ -285,8 +246,9 @@ def parameter_values(layout, loop):
         v.update({f"a{ai}_g": loop.lift_gains[ai], f"a{ai}_h0": a.depth,
                   f"a{ai}_lo": a.angle_min, f"a{ai}_hi": a.angle_max,
                   f"a{ai}_r": a.rate_max * dt, f"a{ai}_lag": lag, f"a{ai}_ilag": 1.0 / lag,
-                  f"a{ai}_sign": a.sign, f"a{ai}_cc": ph.pop("c0") - sig0})
-        v.update({f"a{ai}_{k}": x for k, x in ph.items()})
+                  f"a{ai}_sign": a.sign, f"a{ai}_cc": c0 - sig0, f"a{ai}_c1": c1,
+                  f"a{ai}_c2": c2})
+        v.update({f"a{ai}_{k}": x for k, x in physics_values(a, speed).items()})
         v.update({f"af_{ai}_{i}": c for i, c in enumerate(a.force)})
         v.update({f"am_{ai}_{i}": c for i, c in enumerate(a.immersion)})
         v.update({f"ai_{ai}_{i}": c for i, c in enumerate(a.incidence)})
@@ -344,21 +306,12 @@ def _linear(coeffs, variables, pname):
 
 
 # -- the generator ------------------------------------------------------------------
-class _Rows:
-    """Row offsets in the per-chunk buffer."""
-
-    def __init__(self):
-        self.n = 0
-
-    def take(self, k=1):
-        r = self.n
-        self.n += k
-        return r
-
-
 #: The kernel's arguments before the task table (the contract above).
 _ARGS = ("gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out, diverged_out, "
          "hist")
+I1, I2, I3, I4 = "    ", "        ", "            ", "                "
+#: Indent of the lane loop's body (one candidate's step).
+J = I4
 
 
 def accumulate(w, indent, op, dst, e):
@@ -376,74 +329,94 @@ def accumulate(w, indent, op, dst, e):
         w(indent + f"{dst} = max({dst}, abs({e}))")
 
 
-def generate_source(layout, record, chunk=CHUNK, precision="f64"):
-    """The Python source of the kernel for ``layout`` (with history stores when
-    ``record``) over chunks of ``chunk`` candidates: a serial function ``step_tasks``
-    over the rows of a task table (see the module doc; ``get_kernel`` runs it on the
-    threads). ``precision``: "f64", or "f32" for the state and its arithmetic in
-    single precision (``_single_precision``: the inputs are passed as float32, every
-    literal is a float32 constant) with the accumulators' float32 sums over blocks of
-    ``F32_BLOCK`` steps added into a float64 buffer of their own."""
-    if precision not in PRECISIONS:
-        raise ValueError(f"precision {precision!r}: choose one of {', '.join(PRECISIONS)}")
-    f32 = precision == "f32"
-    L = layout
-    pl = L.plant
-    n, m = pl.n_states, pl.n_dof
-    acts, outs, filts = L.actuators, L.outputs, L.filters
-    accs = accumulators(L.metrics)
-    need = {q for _, q in accs}
-    rows = _Rows()
-    R_X = rows.take(n)
-    R_ANG = [rows.take() for _ in acts]
-    ctrl = L.controllers
-    has_i = [any("i" in ci.terms for ci in c.inputs) for c in ctrl]
-    has_d = [any("d" in ci.terms for ci in c.inputs) for c in ctrl]
-    R_I = [rows.take() if has_i[k] else None for k in range(len(acts))]
-    R_D = [rows.take() if has_d[k] else None for k in range(len(acts))]
-    d_outputs = sorted({outs.index(L.output(ci.output)) for c in ctrl for ci in c.inputs
-                        if "d" in ci.terms})
-    R_EP = {oi: rows.take() for oi in d_outputs}
-    R_DEAD = rows.take()
-    R_Z = [rows.take(len(f.den) - 1) for f in filts]
-    flow = [a.flow_velocity is not None for a in acts]
-    R_ATAN = [rows.take() if flow[k] else None for k in range(len(acts))]
-    R_ACC = rows.take(len(accs))
-    slots = L.gain_slots()
-    R_G = rows.take(len(slots))
-    # per-candidate sizes (layout.design): gains columns after the controller gains; each
-    # sized actuator's per-lane values in rows of their own (after R_G: not reset)
-    dcol = {(ai, q): len(slots) + k for k, (ai, q) in enumerate(L.design_slots())}
-    R_SZ = {}
-    for (ai, q) in dcol:
-        keys = ("sa", "sg", "sird", "sich", "sdq", "sdi") if q == "area" else ("srm", "sr")
-        for key in keys:
-            R_SZ[(key, ai)] = rows.take()
-    n_buf = rows.n
-    ovar = {o.name: f"y{oi}" for oi, o in enumerate(outs)}
-    xs = [f"x{i}" for i in range(n)]
-    lines = []
-    w = lines.append
+class _Rows:
+    """Row offsets in the per-chunk buffer."""
 
-    def buf(row, off=0):
+    def __init__(self):
+        self.n = 0
+
+    def take(self, k=1):
+        r = self.n
+        self.n += k
+        return r
+
+
+class _Kernel:
+    """What the stages of one generated kernel share: the layout's structure, the rows
+    of the per-chunk buffer (``R_*``: a row each, or a list of rows, of ``CHUNK`` lanes)
+    and the source lines written so far (``w``)."""
+
+    def __init__(self, layout, record, chunk, precision):
+        if precision not in PRECISIONS:
+            raise ValueError(f"precision {precision!r}: choose one of {', '.join(PRECISIONS)}")
+        self.f32 = precision == "f32"
+        self.record, self.chunk = record, chunk
+        L = self.layout = layout
+        self.n, self.m = L.plant.n_states, L.plant.n_dof
+        acts, outs, filts = self.acts, self.outs, self.filts = L.actuators, L.outputs, L.filters
+        self.accs = accumulators(L.metrics)
+        self.need = {q for _, q in self.accs}
+        ctrl = self.ctrl = L.controllers
+        self.has_i = [any("i" in ci.terms for ci in c.inputs) for c in ctrl]
+        self.has_d = [any("d" in ci.terms for ci in c.inputs) for c in ctrl]
+        self.d_outputs = sorted({outs.index(L.output(ci.output)) for c in ctrl for ci in c.inputs
+                                 if "d" in ci.terms})
+        self.flow = [a.flow_velocity is not None for a in acts]
+        self.slots = L.gain_slots()
+        # per-candidate sizes (layout.design): gains columns after the controller gains;
+        # each sized actuator's per-lane values in rows of their own (after R_G: not reset)
+        self.dcol = {(ai, q): len(self.slots) + k for k, (ai, q) in enumerate(L.design_slots())}
+        rows = _Rows()
+        self.R_X = rows.take(self.n)
+        self.R_ANG = [rows.take() for _ in acts]
+        self.R_I = [rows.take() if self.has_i[k] else None for k in range(len(acts))]
+        self.R_D = [rows.take() if self.has_d[k] else None for k in range(len(acts))]
+        self.R_EP = {oi: rows.take() for oi in self.d_outputs}
+        self.R_DEAD = rows.take()
+        self.R_Z = [rows.take(len(f.den) - 1) for f in filts]
+        self.R_ATAN = [rows.take() if self.flow[k] else None for k in range(len(acts))]
+        self.R_ACC = rows.take(len(self.accs))
+        self.R_G = rows.take(len(self.slots))
+        self.R_SZ = {}
+        for (ai, q) in self.dcol:
+            keys = ("sa", "sg", "sird", "sich", "sdq", "sdi") if q == "area" else ("srm", "sr")
+            for key in keys:
+                self.R_SZ[(key, ai)] = rows.take()
+        self.n_buf = rows.n
+        self.ovar = {o.name: f"y{oi}" for oi, o in enumerate(outs)}
+        self.xs = [f"x{i}" for i in range(self.n)]
+        self.lines = []
+        self.w = self.lines.append
+
+    def buf(self, row, off=0):
+        """The buffer cell of lane j in ``row`` + ``off``."""
         return f"b[{row + off} * CHUNK + j]"
 
-    def acc_row(k):
-        return buf(R_ACC + k)
+    def gain_row(self, ai, ii, t):
+        return self.R_G + self.slots.index((ai, ii, t))
 
-    def gain_row(ai, ii, t):
-        return R_G + slots.index((ai, ii, t))
-
-    def size(key, ai, param):
+    def size(self, key, ai, param):
         """The per-lane local of a sized actuator, else its run-time parameter."""
-        return f"{key}{ai}" if (key, ai) in R_SZ else f"p_a{ai}_{param}"
+        return f"{key}{ai}" if (key, ai) in self.R_SZ else f"p_a{ai}_{param}"
 
+    def rise(self, ai):
+        """The hull's displacement at actuator ``ai`` towards the surface [m]."""
+        return _linear(self.acts[ai].immersion, self.xs, f"p_am_{ai}")
+
+    def lines_at(self, indent, lines):
+        for ln in lines:
+            self.w(indent + ln)
+
+
+def _header(g):
+    """The module, the task loop, the run-time parameters and the per-chunk buffer."""
+    w = g.w
     w("import math")
     w("import numba")
     w("import numpy as np")
     w("from optiride.kernel_support import atan_inline as _atan")
     w("from optiride.actuators import ATAN_P, ATAN_Q")
-    w(f"CHUNK = {int(chunk)}")
+    w(f"CHUNK = {int(g.chunk)}")
     w("_AP0, _AP1, _AP2, _AP3, _AP4 = ATAN_P")
     w("_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = ATAN_Q")
     w("")
@@ -454,7 +427,6 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     # reference loop to 1e-9.
     w("@numba.njit(nogil=True, cache=True, error_model='numpy')")
     w(f"def step_tasks({_ARGS}, tasks):")
-    I1, I2, I3, I4 = "    ", "        ", "            ", "                "
     w(I1 + "n_steps = force_out.shape[1]")
     w(I1 + "n_tasks = tasks.shape[0]")
     # one task = one chunk of candidates on one sea record: the records' tasks share the
@@ -465,17 +437,22 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
     w(I2 + "lo = tasks[c, 1]")
     w(I2 + "cw = tasks[c, 2] - lo")
     w(I2 + "n_tr = n_transient[rec]")
-    for k, name in enumerate(parameter_names(L)):
+    for k, name in enumerate(parameter_names(g.layout)):
         w(I2 + f"p_{name} = P[rec, {k}]")
-    w(I2 + f"b = np.zeros({n_buf} * CHUNK{', dtype=np.float32' if f32 else ''})")
-    if f32:
-        w(I2 + f"ba = np.zeros({max(len(accs), 1)} * CHUNK)")
+    w(I2 + f"b = np.zeros({g.n_buf} * CHUNK{', dtype=np.float32' if g.f32 else ''})")
+    if g.f32:
+        w(I2 + f"ba = np.zeros({max(len(g.accs), 1)} * CHUNK)")
+
+
+def _candidates(g):
+    """Each candidate's gains, sizes and initial angles into its lane of the buffer."""
+    w, buf, acts = g.w, g.buf, g.acts
     w(I2 + "for j in range(cw):")
-    if not slots and not acts:
+    if not g.slots and not acts:
         w(I3 + "pass")
     # gains pre-multiplied by the sign and the PID coefficients: s (kp e + I + D) =
     # (s kp) e + (s I) + (s D) exactly, with the integrator and derivative kept signed.
-    for gi, (ai, ii, t) in enumerate(slots):
+    for gi, (ai, ii, t) in enumerate(g.slots):
         sign = f"p_a{ai}_sign"
         src = f"gains[lo + j, {gi}]"
         if t == "p":
@@ -486,53 +463,63 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
             expr = f"{sign} * (p_d_b * {src})"
         else:
             expr = src
-        w(I3 + f"{buf(R_G + gi)} = {expr}")
+        w(I3 + f"{buf(g.R_G + gi)} = {expr}")
     # sizes: lift ~ A (eq. 15), chord and emergence ramp ~ sqrt(A / A_0), the drag's
     # profile part ~ A and induced part ~ 1 / A (fixed aspect ratio); rate step = rate dt
-    for (ai, q), col in dcol.items():
+    for (ai, q), col in g.dcol.items():
         src = f"gains[lo + j, {col}]"
         if q == "area":
+            inv_ramp, inv_chord = EMERGENCE.sized_sources(ai, acts[ai], "ra")
             w(I3 + f"ra = {src} / p_a{ai}_A0")
-            w(I3 + f"{buf(R_SZ[('sa', ai)])} = {src}")
-            w(I3 + f"{buf(R_SZ[('sg', ai)])} = p_a{ai}_g * ra")
-            em = acts[ai].physics.emergence
-            w(I3 + f"{buf(R_SZ[('sird', ai)])} = " + (f"p_a{ai}_ird / math.sqrt(ra)" if em else "0.0"))
-            w(I3 + f"{buf(R_SZ[('sich', ai)])} = "
-              + (f"p_a{ai}_ich / math.sqrt(ra)" if em and em[1] > 0 else "0.0"))
-            w(I3 + f"{buf(R_SZ[('sdq', ai)])} = p_a{ai}_dq * ra")
-            w(I3 + f"{buf(R_SZ[('sdi', ai)])} = p_a{ai}_di / ra")
+            w(I3 + f"{buf(g.R_SZ[('sa', ai)])} = {src}")
+            w(I3 + f"{buf(g.R_SZ[('sg', ai)])} = p_a{ai}_g * ra")
+            w(I3 + f"{buf(g.R_SZ[('sird', ai)])} = {inv_ramp}")
+            w(I3 + f"{buf(g.R_SZ[('sich', ai)])} = {inv_chord}")
+            w(I3 + f"{buf(g.R_SZ[('sdq', ai)])} = p_a{ai}_dq * ra")
+            w(I3 + f"{buf(g.R_SZ[('sdi', ai)])} = p_a{ai}_di / ra")
         else:
-            w(I3 + f"{buf(R_SZ[('srm', ai)])} = {src}")
-            w(I3 + f"{buf(R_SZ[('sr', ai)])} = {src} * p_dt")
+            w(I3 + f"{buf(g.R_SZ[('srm', ai)])} = {src}")
+            w(I3 + f"{buf(g.R_SZ[('sr', ai)])} = {src} * p_dt")
     for ai in range(len(acts)):
-        bias = buf(gain_row(ai, None, "bias")) if ctrl[ai].bias else "0.0"
-        w(I3 + f"{buf(R_ANG[ai])} = min(max({bias}, p_a{ai}_lo), p_a{ai}_hi)")
+        bias = buf(g.gain_row(ai, None, "bias")) if g.ctrl[ai].bias else "0.0"
+        w(I3 + f"{buf(g.R_ANG[ai])} = min(max({bias}, p_a{ai}_lo), p_a{ai}_hi)")
+
+
+def _step_inputs(g):
+    """The step loop's head: the accumulators reset at the end of the transient, and the
+    step's open-loop inputs (wave forces, each actuator's elevation and what its physics
+    reads)."""
+    w = g.w
     # One step loop: writing it twice, the transient without the accumulators, saved a
     # few per cent of the run but about doubled numba's compile time, paid on every
     # first run of a layout.
     w(I2 + "for k in range(n_steps):")
     w(I3 + "if k == n_tr:")
-    w(I4 + f"for r in range({R_ACC} * CHUNK, {R_G} * CHUNK):")
+    w(I4 + f"for r in range({g.R_ACC} * CHUNK, {g.R_G} * CHUNK):")
     w(I4 + "    b[r] = 0.0")
-    if f32:
-        w(I4 + f"for r in range({len(accs)} * CHUNK):")
+    if g.f32:
+        w(I4 + f"for r in range({len(g.accs)} * CHUNK):")
         w(I4 + "    ba[r] = 0.0")
-    for d in range(m):
+    for d in range(g.m):
         w(I3 + f"fo{d} = force_out[rec, k, {d}]")
         w(I3 + f"fm{d} = force_mid[rec, k, {d}]")
-    for ai, a in enumerate(acts):
+    for ai, a in enumerate(g.acts):
         w(I3 + f"eta{ai} = eta[rec, k, {ai}]")
-        if a.physics.orbital and flow[ai]:
-            w(I3 + f"wv{ai} = wvel[rec, k, {ai}]")
-        if a.physics.smith and a.physics.cavitates:
-            w(I3 + f"hd{ai} = head[rec, k, {ai}]")
-    # the foils' flow angle, in a pass of its own
-    for ai, a in enumerate(acts):
-        if not flow[ai]:
+        for term in PHYSICS:
+            g.lines_at(I3, term.input_source(ai, a))
+
+
+def _flow_angles(g):
+    """Step 1, first part: each foil's flow angle atan(v / U) (eq. 17), in a pass of its
+    own over the lanes (a vectorised Cephes arctan, the rare lanes beyond its first
+    branch redone with the full function)."""
+    w = g.w
+    for ai, a in enumerate(g.acts):
+        if not g.flow[ai]:
             continue
-        xr = _linear(a.flow_velocity, [f"b[{R_X + i} * CHUNK + j]" for i in range(n)], f"p_av_{ai}")
-        if a.physics.orbital:
-            xr = f"{xr} - wv{ai}"       # the water's own vertical velocity (orbital)
+        xr = _linear(a.flow_velocity, [f"b[{g.R_X + i} * CHUNK + j]" for i in range(g.n)],
+                     f"p_av_{ai}")
+        xr = ORBITAL.flow_source(ai, a, xr)     # the water's own vertical velocity
         w(I3 + "beyond = 0")
         w(I3 + "for j in range(cw):")
         w(I4 + f"xr = ({xr}) * p_inv_u")
@@ -541,220 +528,211 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         w(I4 + "p = (((_AP0 * a + _AP1) * a + _AP2) * a + _AP3) * a + _AP4")
         w(I4 + "q = ((((a + _AQ0) * a + _AQ1) * a + _AQ2) * a + _AQ3) * a + _AQ4")
         w(I4 + "r = ax * (q + a * p) / q")
-        w(I4 + f"b[{R_ATAN[ai]} * CHUNK + j] = r if xr >= 0.0 else -r")
+        w(I4 + f"b[{g.R_ATAN[ai]} * CHUNK + j] = r if xr >= 0.0 else -r")
         w(I4 + "beyond |= 1 if ax > 0.66 else 0")
         w(I3 + "if beyond:")
         w(I4 + "for j in range(cw):")
         w(I4 + f"    xr = ({xr}) * p_inv_u")
         w(I4 + "    if abs(xr) > 0.66:")
-        w(I4 + f"        b[{R_ATAN[ai]} * CHUNK + j] = _atan(xr)")
+        w(I4 + f"        b[{g.R_ATAN[ai]} * CHUNK + j] = _atan(xr)")
+
+
+def _lane_state(g):
+    """The lane loop over the chunk's candidates: the state, the angles, the sizes."""
+    w, buf = g.w, g.buf
     w(I3 + "for j in range(cw):")
-    J = I4
-    for i in range(n):
-        w(J + f"x{i} = {buf(R_X, i)}")
-    for ai, a in enumerate(acts):
-        w(J + f"old{ai} = {buf(R_ANG[ai])}")
-    for (key, ai), row in R_SZ.items():
+    for i in range(g.n):
+        w(J + f"x{i} = {buf(g.R_X, i)}")
+    for ai in range(len(g.acts)):
+        w(J + f"old{ai} = {buf(g.R_ANG[ai])}")
+    for (key, ai), row in g.R_SZ.items():
         w(J + f"{key}{ai} = {buf(row)}")
-    # actuators: submergence, incidence, lift (0 out of the water)
-    for ai, a in enumerate(acts):
-        imm = _linear(a.immersion, xs, f"p_am_{ai}")
-        w(J + f"h{ai} = p_a{ai}_h0 + eta{ai} - ({imm})")
-        inc = _linear(a.incidence, xs, f"p_ai_{ai}")
+
+
+def _actuators(g):
+    """Step 1: each actuator's submergence, effective incidence (eq. 17), lift (eq. 15
+    through its lift curve, cavity lift factor and lift fraction); their forces."""
+    w = g.w
+    for ai, a in enumerate(g.acts):
+        w(J + f"h{ai} = p_a{ai}_h0 + eta{ai} - ({g.rise(ai)})")
+        inc = _linear(a.incidence, g.xs, f"p_ai_{ai}")
         if inc == "0.0":
             aoa = f"old{ai}"
         elif inc.startswith("-") and " " not in inc:    # one term, -x: eq. 17's -x5
             aoa = f"old{ai} - {inc[1:]}"
         else:
             aoa = f"old{ai} + ({inc})"
-        if flow[ai]:
-            aoa = f"({aoa} - {buf(R_ATAN[ai])})"
+        if g.flow[ai]:
+            aoa = f"({aoa} - {g.buf(g.R_ATAN[ai])})"
         w(J + f"aoa{ai} = {aoa}")
-        ph = a.physics
-        if ph.stall is not None:
-            _stall_source(w, J, ai, f"aoa{ai}", f"ea{ai}")
-            ea = f"ea{ai}"
-        else:
-            ea = f"aoa{ai}"
-        cav = ""
-        if ph.cavity_lift:
-            # the cavity's lift factor (optiride.cavitation.cavity_lift_factor) at the
-            # step's sigma and wetted section incidence, held over the step
-            if ph.smith:
-                hs = f"(p_a{ai}_h0 + hd{ai} - ({_linear(a.immersion, xs, f'p_am_{ai}')}))"
-            else:
-                hs = f"h{ai}"
-            w(J + f"cg{ai} = p_a{ai}_sg0 + p_sig1 * max({hs}, 0.0)")
-            w(J + f"cx{ai} = min(cg{ai} / max(p_a{ai}_kb * abs({ea}), 1.0e-30), 1.0)")
-            w(J + f"cs{ai} = cx{ai} * cx{ai} * (3.0 - 2.0 * cx{ai})")
-            w(J + f"cf{ai} = {SUPERCAVITATING_LIFT_RATIO!r} + {1.0 - SUPERCAVITATING_LIFT_RATIO!r} * cs{ai}")
-            cav = f" * cf{ai}"
-        if ph.emergence is not None:
-            w(J + f"ez{ai} = min(max(h{ai} * {size('sird', ai, 'ird')}, 0.0), 1.0)")
-            w(J + f"ef{ai} = ez{ai} * ez{ai} * (3.0 - 2.0 * ez{ai})")
-            if ph.emergence[1] > 0:
-                w(J + f"er{ai} = h{ai} * {size('sich', ai, 'ich')}")
-                w(J + f"er{ai} = 16.0 * er{ai} * er{ai}")
-                w(J + f"ef{ai} = ef{ai} * (1.0 + er{ai}) / (2.0 + er{ai})")
-            w(J + f"l{ai} = {size('sg', ai, 'g')} * {ea} * ef{ai}{cav}")
-        else:
-            w(J + f"l{ai} = {size('sg', ai, 'g')} * {ea}{cav} if h{ai} > 0.0 else 0.0")
-    for d in range(m):
-        w(J + f"fa{d} = " + _force_terms(acts, d, "l"))
-    # measured outputs from the state and the total force at t_k
-    fvars = [f"(fo{d} + fa{d})" for d in range(m)]
-    for oi, o in enumerate(outs):
-        cx = _linear(o.c, xs, f"p_oc_{oi}")
+        lines, ea = STALL.curve_source(ai, a, f"aoa{ai}", f"aoa{ai}", f"ea{ai}")
+        g.lines_at(J, lines)
+        g.lines_at(J, CAVITY_LIFT.factor_source(ai, a, SMITH.head_source(ai, a, g.rise(ai))))
+        cav = CAVITY_LIFT.factor_suffix(ai, a)
+        g.lines_at(J, EMERGENCE.fraction_source(ai, a, g.size("sird", ai, "ird"),
+                                                g.size("sich", ai, "ich")))
+        w(J + f"l{ai} = {EMERGENCE.lift_source(ai, a, g.size('sg', ai, 'g'), ea, cav)}")
+    for d in range(g.m):
+        w(J + f"fa{d} = " + _force_terms(g.acts, d, "l"))
+
+
+def _outputs(g):
+    """Step 2: the measured outputs from the state and the total force at t_k; a lane
+    whose watched output leaves its bound is dead from here on."""
+    w = g.w
+    fvars = [f"(fo{d} + fa{d})" for d in range(g.m)]
+    for oi, o in enumerate(g.outs):
+        cx = _linear(o.c, g.xs, f"p_oc_{oi}")
         df = _linear(o.d, fvars, f"p_od_{oi}")
         expr = cx if df == "0.0" else (df if cx == "0.0" else f"{cx} + {df}")
         w(J + f"y{oi} = {expr}")
-    watch = [oi for oi, o in enumerate(outs) if o.diverge_above is not None]
+    watch = [oi for oi, o in enumerate(g.outs) if o.diverge_above is not None]
     cond = " or ".join(f"not abs(y{oi}) < p_olim_{oi}" for oi in watch) or "False"
-    w(J + f"dead = {buf(R_DEAD)} > 0.5 or {cond}")
-    w(J + f"{buf(R_DEAD)} = 1.0 if dead else 0.0")
-    # filters (modal form): they feed only metrics and histories, so a filter whose
-    # output neither needs is not stepped (its state stays 0)
-    for fi, f in enumerate(filts):
-        if not (record or f"filt:{f.name}" in need):
+    w(J + f"dead = {g.buf(g.R_DEAD)} > 0.5 or {cond}")
+    w(J + f"{g.buf(g.R_DEAD)} = 1.0 if dead else 0.0")
+
+
+def _filters(g):
+    """Step 3: the filters (modal form). They feed only metrics and histories, so a
+    filter whose output neither needs is not stepped (its state stays 0)."""
+    w, buf = g.w, g.buf
+    for fi, f in enumerate(g.filts):
+        if not (g.record or f"filt:{f.name}" in g.need):
             continue
         k = len(f.den) - 1
-        inp = ovar[f.input]
+        inp = g.ovar[f.input]
         for i in range(k):
-            w(J + f"z{fi}_{i} = {buf(R_Z[fi], i)}")
+            w(J + f"z{fi}_{i} = {buf(g.R_Z[fi], i)}")
         w(J + f"w{fi} = p_fd_{fi} * {inp}" + "".join(f" + p_fo_{fi}_{i} * z{fi}_{i}" for i in range(k)))
         ents = _block_entries(k)
         for i in range(k):
             row = [(a, b2) for a, b2 in ents if a == i]
             terms = " + ".join(f"p_fs_{fi}_{a}_{b2} * z{fi}_{b2}" for a, b2 in row)
-            w(J + f"{buf(R_Z[fi], i)} = {terms} + p_fq_{fi}_{i} * {inp}")
-    # controllers and actuators
-    for oi in d_outputs:
-        w(J + f"de{oi} = y{oi} - {buf(R_EP[oi])}")
-    for ai, c in enumerate(ctrl):
-        parts = []
-        if has_d[ai]:
-            dsum = " + ".join(f"{buf(gain_row(ai, ii, 'd'))} * de{outs.index(L.output(ci.output))}"
+            w(J + f"{buf(g.R_Z[fi], i)} = {terms} + p_fq_{fi}_{i} * {inp}")
+
+
+def _controllers(g):
+    """Step 4: each controller's command; the actuator's servo step with its rate and
+    amplitude limits; the integrator's back-calculation."""
+    w, buf, outs, L = g.w, g.buf, g.outs, g.layout
+    for oi in g.d_outputs:
+        w(J + f"de{oi} = y{oi} - {buf(g.R_EP[oi])}")
+    for ai, c in enumerate(g.ctrl):
+        if g.has_d[ai]:
+            dsum = " + ".join(f"{buf(g.gain_row(ai, ii, 'd'))} * de{outs.index(L.output(ci.output))}"
                               for ii, ci in enumerate(c.inputs) if "d" in ci.terms)
-            w(J + f"dn{ai} = p_d_a * {buf(R_D[ai])} + {dsum}")
-        psum = [f"{buf(gain_row(ai, ii, 'p'))} * {ovar[ci.output]}"
-                for ii, ci in enumerate(c.inputs) if "p" in ci.terms]
-        parts = psum[:]
-        if has_i[ai]:
-            parts.append(buf(R_I[ai]))
-        if has_d[ai]:
+            w(J + f"dn{ai} = p_d_a * {buf(g.R_D[ai])} + {dsum}")
+        parts = [f"{buf(g.gain_row(ai, ii, 'p'))} * {g.ovar[ci.output]}"
+                 for ii, ci in enumerate(c.inputs) if "p" in ci.terms]
+        if g.has_i[ai]:
+            parts.append(buf(g.R_I[ai]))
+        if g.has_d[ai]:
             parts.append(f"dn{ai}")
         core = " + ".join(parts) if parts else "0.0"
         if c.bias:
-            core = f"{buf(gain_row(ai, None, 'bias'))} + ({core})"
+            core = f"{buf(g.gain_row(ai, None, 'bias'))} + ({core})"
         w(J + f"cmd = {core}")
         w(J + f"stp = (cmd - old{ai}) * p_a{ai}_lag")
-        rs = size("sr", ai, "r")
+        rs = g.size("sr", ai, "r")
         w(J + f"rl{ai} = stp > {rs} or stp < -{rs}")
         w(J + f"nw = old{ai} + min(max(stp, -{rs}), {rs})")
         w(J + f"al{ai} = nw > p_a{ai}_hi or nw < p_a{ai}_lo")
         w(J + f"new{ai} = min(max(nw, p_a{ai}_lo), p_a{ai}_hi)")
-        if has_i[ai]:
-            isum = " + ".join(f"{buf(gain_row(ai, ii, 'i'))} * {ovar[ci.output]}"
+        if g.has_i[ai]:
+            isum = " + ".join(f"{buf(g.gain_row(ai, ii, 'i'))} * {g.ovar[ci.output]}"
                               for ii, ci in enumerate(c.inputs) if "i" in ci.terms)
-            w(J + f"{buf(R_I[ai])} += {isum} + p_k_t * ((new{ai} - old{ai}) * p_a{ai}_ilag - (cmd - old{ai}))")
-        if has_d[ai]:
-            w(J + f"{buf(R_D[ai])} = dn{ai}")
-    # quantities the metrics reduce
+            w(J + f"{buf(g.R_I[ai])} += {isum} + p_k_t * ((new{ai} - old{ai}) * p_a{ai}_ilag - (cmd - old{ai}))")
+        if g.has_d[ai]:
+            w(J + f"{buf(g.R_D[ai])} = dn{ai}")
+
+
+def _quantities(g):
+    """{quantity: source expression} of every quantity the layout has at t_k, writing
+    the lines of those the kept metrics need (wetness, cavitation margin, drag)."""
+    w, need = g.w, g.need
     qexpr = {}
-    for oi, o in enumerate(outs):
+    for oi, o in enumerate(g.outs):
         qexpr[f"out:{o.name}"] = f"y{oi}"
-    for fi, f in enumerate(filts):
+    for fi, f in enumerate(g.filts):
         qexpr[f"filt:{f.name}"] = f"w{fi}"
-    for ai, a in enumerate(acts):
+    for ai, a in enumerate(g.acts):
         pre = f"act:{a.name}:"
         if any(q.startswith(pre) for q in need):
             w(J + f"wet{ai} = h{ai} > 0.0")
-        ph = a.physics
-        cav_needed = pre + "cav" in need or pre + "cav_smooth" in need
-        if cav_needed and ph.cavitates:
-            ea = f"ea{ai}" if ph.stall is not None else f"aoa{ai}"
-            w(J + f"aa{ai} = abs({ea})")
-            if ph.smith:
-                hs = f"(p_a{ai}_h0 + hd{ai} - ({_linear(a.immersion, xs, f'p_am_{ai}')}))"
-            else:
-                hs = f"h{ai}"
-            if ph.section_fit is not None:
-                poly = f"aa{ai} * (p_a{ai}_c1 + aa{ai} * (p_a{ai}_c2 + aa{ai} * p_a{ai}_c3))"
-            else:
-                poly = f"aa{ai} * (p_a{ai}_c1 + p_a{ai}_c2 * aa{ai})"
-            w(J + f"mg{ai} = p_a{ai}_cc + {poly} - p_sig1 * max({hs}, 0.0)")
-        if pre + "cav_smooth" in need and ph.cavitates:
-            w(J + f"zz{ai} = min(max(mg{ai} * p_inv_w, -1.0), 1.0)")
+        if CAVITATION.on(a) and (pre + "cav" in need or pre + "cav_smooth" in need):
+            g.lines_at(J, CAVITATION.margin_source(ai, a, SMITH.head_source(ai, a, g.rise(ai))))
+        if CAVITATION.on(a) and pre + "cav_smooth" in need:
+            g.lines_at(J, CAVITATION.smooth_source(ai))
         qexpr.update({pre + "angle": f"old{ai}", pre + "step": f"(new{ai} - old{ai})",
                       pre + "amp": f"(1.0 if al{ai} else 0.0)",
                       pre + "rate": f"(1.0 if rl{ai} else 0.0)", pre + "lift": f"l{ai}",
-                      pre + "dry": f"(0.0 if wet{ai} else 1.0)",
-                      pre + "cav": f"(1.0 if (wet{ai} and mg{ai} > 0.0) else 0.0)"
-                      if ph.cavitates else "0.0",
-                      pre + "cav_smooth": f"((0.5 + zz{ai} * (0.75 - 0.25 * zz{ai} * zz{ai})) if wet{ai} else 0.0)"
-                      if ph.cavitates else "0.0",
-                      pre + "aoa": f"aoa{ai}"})
-        # without a stall model the lift is linear: never stalled; without an emergence
-        # model the lift fraction is 1 in the water, 0 out of it
-        qexpr[pre + "stall"] = (f"(1.0 if abs(aoa{ai}) > p_a{ai}_sa else 0.0)"
-                                if ph.stall is not None else "0.0")
-        qexpr[pre + "vent"] = (f"(1.0 if ef{ai} < 1.0 else 0.0)" if ph.emergence is not None
-                               else f"(0.0 if wet{ai} else 1.0)")
+                      pre + "dry": f"(0.0 if wet{ai} else 1.0)"})
+        qexpr.update({pre + q: e for q, e in CAVITATION.quantity_sources(ai, a).items()})
+        qexpr[pre + "aoa"] = f"aoa{ai}"
+        qexpr[pre + "stall"] = STALL.quantity_source(ai, a)
+        qexpr[pre + "vent"] = EMERGENCE.vent_source(ai, a)
         # added resistance D = dq f + di L^2 [kN] (optiride.drag), its power D U [kW]
         if pre + "drag" in need or pre + "drag_power" in need:
-            frac = f"ef{ai}" if ph.emergence is not None else f"(1.0 if wet{ai} else 0.0)"
-            w(J + f"dr{ai} = {size('sdq', ai, 'dq')} * {frac} + {size('sdi', ai, 'di')} * (l{ai} * l{ai})")
-            if ph.cavity_lift:
-                # the cavity's pressure drag |L| alpha_2D (1 - S) (optiride.cavitation.cavity_drag)
-                ea = f"ea{ai}" if ph.stall is not None else f"aoa{ai}"
-                w(J + f"dr{ai} = dr{ai} + abs(l{ai}) * (p_a{ai}_ka * abs({ea})) * (1.0 - cs{ai})")
+            frac = EMERGENCE.wetted_source(ai, a)
+            w(J + f"dr{ai} = {g.size('sdq', ai, 'dq')} * {frac} + {g.size('sdi', ai, 'di')} * (l{ai} * l{ai})")
+            g.lines_at(J, CAVITY_LIFT.drag_source(ai, a))
         qexpr[pre + "drag"] = f"dr{ai}"
         qexpr[pre + "drag_power"] = f"(dr{ai} * p_a{ai}_du)"
-        qexpr[pre + "area"] = size("sa", ai, "A0")
-        qexpr[pre + "rate_max"] = size("srm", ai, "rm")
-    for k, (op, q) in enumerate(accs):
+        qexpr[pre + "area"] = g.size("sa", ai, "A0")
+        qexpr[pre + "rate_max"] = g.size("srm", ai, "rm")
+    return qexpr
+
+
+def _accumulators(g):
+    """The metrics' running reductions of the quantities at t_k, the histories when
+    recording, and the angles and outputs kept for the next step."""
+    w, buf = g.w, g.buf
+    qexpr = _quantities(g)
+    for k, (op, q) in enumerate(g.accs):
         if q not in qexpr:
             raise ValueError(f"metric quantity {q!r}: not a quantity of this layout")
         e = qexpr[q]
-        row = acc_row(k)
         if e == "0.0":               # structurally zero (a flap's cavitation): stays 0
             continue
-        accumulate(w, J, op, row, e)
-    if record:
+        accumulate(w, J, op, buf(g.R_ACC + k), e)
+    if g.record:
         w(J + "if not dead:")
         w(J + "    col = lo + j")
         sig = []
-        sig += [f"y{oi}" for oi, o in enumerate(outs) if o.history]
-        sig += [f"w{fi}" for fi, f in enumerate(filts) if f.history]
-        sig += [f"x{2 * d}" for d in range(m)]
-        for ai in range(len(acts)):
+        sig += [f"y{oi}" for oi, o in enumerate(g.outs) if o.history]
+        sig += [f"w{fi}" for fi, f in enumerate(g.filts) if f.history]
+        sig += [f"x{2 * d}" for d in range(g.m)]
+        for ai in range(len(g.acts)):
             sig += [f"old{ai}", f"aoa{ai}", f"l{ai}", f"h{ai}"]
         for s, v in enumerate(sig):
             w(J + f"    hist[rec, {s}, k, col] = {v}")
-    for ai in range(len(acts)):
-        w(J + f"{buf(R_ANG[ai])} = new{ai}")
-    for oi in d_outputs:
-        w(J + f"{buf(R_EP[oi])} = y{oi}")
-    # plant: one ZOH step, wave force at mid-step, actuator force over the step with the
-    # angle's ramp averaged (trapezoid)
-    for ai, a in enumerate(acts):
-        ph = a.physics
+    for ai in range(len(g.acts)):
+        w(J + f"{buf(g.R_ANG[ai])} = new{ai}")
+    for oi in g.d_outputs:
+        w(J + f"{buf(g.R_EP[oi])} = y{oi}")
+
+
+def _plant(g):
+    """Step 5: one ZOH step under the wave force at mid-step and the actuators' force
+    over the step, the angle's ramp averaged (trapezoid) through the lift curve."""
+    w = g.w
+    for ai, a in enumerate(g.acts):
         mid = f"(aoa{ai} + 0.5 * (new{ai} - old{ai}))"
-        if ph.stall is not None:
-            w(J + f"am{ai} = {mid}")
-            _stall_source(w, J, ai, f"am{ai}", f"em{ai}")
-            mid = f"em{ai}"
-        cav = f" * cf{ai}" if ph.cavity_lift else ""
-        if ph.emergence is not None:
-            w(J + f"lm{ai} = {size('sg', ai, 'g')} * {mid} * ef{ai}{cav}")
-        else:
-            w(J + f"lm{ai} = {size('sg', ai, 'g')} * {mid}{cav} if h{ai} > 0.0 else 0.0")
-    for d in range(m):
-        w(J + f"u{d} = fm{d} + ({_force_terms(acts, d, 'lm')})")
-    for i in range(n):
-        terms = [f"p_ad_{i}_{j} * x{j}" for j in range(n)] + [f"p_bd_{i}_{d} * u{d}" for d in range(m)]
-        w(J + f"{buf(R_X, i)} = " + " + ".join(terms))
-    if f32 and accs:
+        lines, mid = STALL.curve_source(ai, a, mid, f"am{ai}", f"em{ai}")
+        g.lines_at(J, lines)
+        cav = CAVITY_LIFT.factor_suffix(ai, a)          # the factor held over the step
+        w(J + f"lm{ai} = {EMERGENCE.lift_source(ai, a, g.size('sg', ai, 'g'), mid, cav)}")
+    for d in range(g.m):
+        w(J + f"u{d} = fm{d} + ({_force_terms(g.acts, d, 'lm')})")
+    for i in range(g.n):
+        terms = [f"p_ad_{i}_{j} * x{j}" for j in range(g.n)] + [f"p_bd_{i}_{d} * u{d}" for d in range(g.m)]
+        w(J + f"{g.buf(g.R_X, i)} = " + " + ".join(terms))
+
+
+def _results(g):
+    """The f32 kernel's block sums into float64, and each lane's results out."""
+    w, buf, accs = g.w, g.buf, g.accs
+    if g.f32 and accs:
         # f32: the step loop accumulates in float32 rows of the buffer, emptied into the
         # float64 ``ba`` every F32_BLOCK steps and at the last step. A float64
         # accumulator in the loop mixed the widths, and LLVM then vectorised the
@@ -764,26 +742,48 @@ def generate_source(layout, record, chunk=CHUNK, precision="f64"):
         w(I3 + f"if (k + 1) % {F32_BLOCK} == 0 or k == n_steps - 1:")
         w(I4 + "for j in range(cw):")
         for k, (op, q) in enumerate(accs):
-            src, dst = buf(R_ACC + k), f"ba[{k} * CHUNK + j]"
+            src, dst = buf(g.R_ACC + k), f"ba[{k} * CHUNK + j]"
             if op == "maxabs":
                 w(I4 + f"    {dst} = max({dst}, {src})")
             else:
                 w(I4 + f"    {dst} += {src}")
             w(I4 + f"    {src} = 0.0")
     w(I2 + "for j in range(cw):")
-    w(I3 + f"diverged_out[rec, lo + j] = {buf(R_DEAD)} > 0.5")
+    w(I3 + f"diverged_out[rec, lo + j] = {buf(g.R_DEAD)} > 0.5")
     w(I3 + f"for a in range({len(accs)}):")
-    if f32:
+    if g.f32:
         w(I4 + "acc_out[rec, lo + j, a] = ba[a * CHUNK + j]")
     else:
-        w(I4 + f"acc_out[rec, lo + j, a] = b[({R_ACC} + a) * CHUNK + j]")
+        w(I4 + f"acc_out[rec, lo + j, a] = b[({g.R_ACC} + a) * CHUNK + j]")
     # The threads are not in this source: ``optiride.kernel_threads`` runs step_tasks
     # over the tasks on numba's threads through a function pointer, one parallel
     # wrapper for every layout (numba compiled the whole loop with parallel=True 1.4-2.3
     # times as slowly, and a wrapper generated here recompiled the loop inside its
     # parallel region; bench/bench_compile.py).
-    source = "\n".join(lines) + "\n"
-    return _single_precision(source) if f32 else source
+
+
+#: The generator's stages, in the order they write the source: the reference loop's
+#: numbered steps (``optiride.reference``: 1 actuators, 2 outputs, 3 filters,
+#: 4 controllers, 5 plant) inside the step and lane loops, the metrics' accumulators
+#: between 4 and 5 (the quantities at t_k).
+STAGES = (_header, _candidates, _step_inputs, _flow_angles, _lane_state, _actuators, _outputs,
+          _filters, _controllers, _accumulators, _plant, _results)
+
+
+def generate_source(layout, record, chunk=CHUNK, precision="f64"):
+    """The Python source of the kernel for ``layout`` (with history stores when
+    ``record``) over chunks of ``chunk`` candidates: a serial function ``step_tasks``
+    over the rows of a task table (see the module doc; ``get_kernel`` runs it on the
+    threads), written by the ``STAGES`` in turn. ``precision``: "f64", or "f32" for
+    the state and its arithmetic in single precision (``_single_precision``: the
+    inputs are passed as float32, every literal is a float32 constant) with the
+    accumulators' float32 sums over blocks of ``F32_BLOCK`` steps added into a float64
+    buffer of their own."""
+    g = _Kernel(layout, record, chunk, precision)
+    for stage in STAGES:
+        stage(g)
+    source = "\n".join(g.lines) + "\n"
+    return _single_precision(source) if g.f32 else source
 
 
 _FLOAT = re.compile(r"(?<![\w.])(\d+\.\d*(?:[eE][-+]?\d+)?)")
@@ -808,16 +808,6 @@ def _single_precision(source):
                         "_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = (np.float32(v) for v in ATAN_Q)")
     defs = "".join(f"{k} = np.float32({v})\n" for k, v in sorted(consts.items()))
     return head + defs + "\n" + sep + body
-
-
-def _stall_source(w, indent, ai, src, dst):
-    """Source of the stalled effective incidence ``dst`` = C_L(``src``) / C_La [rad]
-    (``optiride.stall.lift_coefficient_stalled`` over the lift slope, branch-free:
-    min(|a|, s2) - d^2 / (4 blend), d = |a| - s1 clipped to [0, 2 blend])."""
-    w(indent + f"sx{ai} = abs({src})")
-    w(indent + f"sd{ai} = min(max(sx{ai} - p_a{ai}_s1, 0.0), p_a{ai}_s2 - p_a{ai}_s1)")
-    w(indent + f"sx{ai} = min(sx{ai}, p_a{ai}_s2) - sd{ai} * sd{ai} * p_a{ai}_s4")
-    w(indent + f"{dst} = sx{ai} if {src} >= 0.0 else -sx{ai}")
 
 
 def _force_terms(acts, d, var):
