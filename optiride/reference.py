@@ -30,14 +30,11 @@ from __future__ import annotations
 import numpy as np
 
 from . import actuators as act
-from .cavitation import (cavitation_margin, cavitation_number_from_head, cavity_drag,
-                         cavity_lift_factor)
 from .controllers import pid_coefficients
 from .drag import added_resistance
+from .foil_terms import CAVITATION, CAVITY_LIFT, EMERGENCE, ORBITAL, SMITH, STALL
 from .heave_pitch import DIVERGENCE_WVA
 from .metrics import reduce_histories
-from .emergence import lift_fraction
-from .stall import is_stalled, lift_coefficient_stalled
 from .statespace import discretise_siso
 from .statespace import TransferFunction
 
@@ -45,41 +42,6 @@ __all__ = ["DIVERGENCE_WVA", "simulate_one"]
 
 _ACT_KEYS = ("angle", "new_angle", "h", "aoa", "lift", "rate_active", "amp_active", "frac",
              "eff", "hs", "cavf")
-
-
-def _lift_curve(a, alpha):
-    """The actuator's lift per unit of its lift gain [rad]: alpha (eq. 15), or with a
-    stall model C_L(alpha) / C_La (``optiride.stall``)."""
-    ph = a.physics
-    if ph.stall is None or abs(alpha) <= ph.stall_angle - ph.stall[1]:
-        return alpha      # eq. 15's linear range (C_La alpha / C_La, without its rounding)
-    return lift_coefficient_stalled(alpha, ph.section_cl_alpha, ph.stall[0], ph.stall[1]) \
-        / ph.section_cl_alpha
-
-
-def _section_incidence(a, eff):
-    """alpha_2D = C_L / a0 [rad] of the foil's wetted-flow lift at its (stalled)
-    effective incidence ``eff`` [rad]: C_L = C_La eff."""
-    return a.physics.section_cl_alpha * eff / a.physics.a0
-
-
-def _cavity_factor(a, eff, hs, speed):
-    """The lift factor [-] of a cavitating foil (``optiride.cavitation``) at its (stalled)
-    effective incidence ``eff`` [rad] and pressure head ``hs`` [m]: 1 without the model."""
-    if not a.physics.cavity_lift:
-        return 1.0
-    return cavity_lift_factor(cavitation_number_from_head(hs, speed), _section_incidence(a, eff))
-
-
-def _fraction(a, h):
-    """Lift fraction [-] at submergence h [m]: the seed's switch (1 when h > 0), or the
-    emergence model (``optiride.emergence``)."""
-    em = a.physics.emergence
-    if em is None:
-        return 1.0 if h > 0.0 else 0.0
-    if em[1] > 0:
-        return lift_fraction(h, em[1], em[0] / em[1], free_surface=True)
-    return lift_fraction(h, em[0], 1.0, free_surface=False)
 
 
 def _affine(row, values):
@@ -112,17 +74,15 @@ def actuator_state(loop, k, x, angle, acts, lift_gains):
         hh = a.depth + loop.eta[k, ai] - rise
         al = angle[ai] + _affine(a.incidence, x)
         if a.flow_velocity is not None:
-            v = _affine(a.flow_velocity, x)
-            if a.physics.orbital:
-                v = v - loop.wvel[k, ai]
+            v = ORBITAL.flow(a, loop, k, ai, _affine(a.flow_velocity, x))
             al = al - act.atan(v * inv_u)
-        f = _fraction(a, hh) if a.active else 0.0
+        f = EMERGENCE.fraction(a, hh) if a.active else 0.0
         h.append(hh)
         aoa.append(al)
         frac.append(f)
-        hs.append(a.depth + loop.head[k, ai] - rise if a.physics.smith else hh)
-        eff = _lift_curve(a, al)
-        cavf.append(_cavity_factor(a, eff, hs[-1], loop.speed))
+        hs.append(SMITH.head(a, loop, k, ai, rise, hh))
+        eff = STALL.lift_curve(a, al)
+        cavf.append(CAVITY_LIFT.factor(a, eff, hs[-1], loop.speed))
         lift.append(lift_gains[ai] * eff * f * cavf[-1])
     return h, aoa, lift, frac, hs, cavf
 
@@ -208,11 +168,11 @@ def simulate_one(loop, gains_row):
             # the limits, minus the command (zero unless a limit cut the step)
             achieved = (new - angle[ai]) * (1.0 / lag[ai]) - (command - angle[ai])
             integ[ai] += dt * i_sum + k_t * a.sign * achieved
-            mid.append(lift_gains[ai] * _lift_curve(a, aoa[ai] + 0.5 * (new - angle[ai]))
-                       * frac[ai] * cavf[ai])
+            ramp = aoa[ai] + 0.5 * (new - angle[ai])
+            mid.append(lift_gains[ai] * STALL.lift_curve(a, ramp) * frac[ai] * cavf[ai])
             for q, v in zip(_ACT_KEYS, (angle[ai], new, h[ai], aoa[ai], lift[ai], rate_active,
-                                         amp_active, frac[ai], _lift_curve(a, aoa[ai]), hs[ai],
-                                         cavf[ai])):
+                                         amp_active, frac[ai], STALL.lift_curve(a, aoa[ai]),
+                                         hs[ai], cavf[ai])):
                 hist[f"{a.prefix}_{q}"][k] = v
             angle[ai] = new
         e_prev = y
@@ -228,7 +188,6 @@ def _sized_actuators(layout, loop, gains_row):
     column (``layout.design``) applied: area A scales the lift gain by A / A_0 and the
     emergence ramp depth and chord by sqrt(A / A_0); rate_max replaces the rate limit."""
     import dataclasses
-    import math
 
     acts = list(layout.actuators)
     gains = list(loop.lift_gains)
@@ -241,10 +200,7 @@ def _sized_actuators(layout, loop, gains_row):
             continue
         ratio = v / layout.actuators[ai].area
         gains[ai] = loop.lift_gains[ai] * ratio
-        em = a.physics.emergence
-        ph = a.physics if em is None else dataclasses.replace(
-            a.physics, emergence=(em[0] * math.sqrt(ratio), em[1] * math.sqrt(ratio)))
-        acts[ai] = dataclasses.replace(a, area=v, physics=ph)
+        acts[ai] = dataclasses.replace(a, area=v, physics=EMERGENCE.resized(a, ratio))
     return tuple(acts), gains
 
 
@@ -291,30 +247,17 @@ def _metrics_from_histories(loop, hist, acts=None):
             # for its aspect ratio) are the same at every sample
             d = added_resistance(hs("lift"), hs("frac"), a.area, a.cl_alpha, loop.speed,
                                  a.physics.a0)
-            if a.physics.cavity_lift:
-                # the cavity's pressure drag (optiride.cavitation.cavity_drag)
-                d = d + np.array([cavity_drag(lv, cavitation_number_from_head(hh, loop.speed),
-                                              _section_incidence(a, e))
-                                  for lv, hh, e in zip(hs("lift"), hs("hs"), hs("eff"))])
+            if CAVITY_LIFT.on(a):
+                d = d + CAVITY_LIFT.drag(a, hs("lift"), hs("hs"), hs("eff"), loop.speed)
             return d if q == "drag" else d * loop.speed
-        ph = a.physics
-        if q == "stall" and ph.stall is None:
-            return np.zeros_like(hs("h"))
         if q == "stall":
-            return np.array([is_stalled(v, ph.section_cl_alpha, ph.stall[0])
-                             for v in hs("aoa")], dtype=float)
+            return np.array([STALL.stalled(a, v) for v in hs("aoa")], dtype=float)
         if q == "vent":
             return (hs("frac") < 1.0).astype(float)
-        if not ph.cavitates:
+        if not CAVITATION.on(a):
             return np.zeros_like(hs("h"))
-        if ph.section_fit is not None:
-            # alpha_2D = C_L / a0 with the foil's C_L = C_La x its (stalled) incidence
-            margin = np.array([cavitation_margin(ph.section_cl_alpha * e, ph.a0, *ph.section_fit,
-                                                 cavitation_number_from_head(hh, loop.speed))
-                               for e, hh in zip(hs("eff"), hs("hs"))])
-        else:
-            sigma = np.array([act.cavitation_number(v, loop.speed) for v in hs("hs")])
-            margin = np.array([act.minus_cp_min(v, *a.cpmin) for v in hs("eff")]) - sigma
+        margin = np.array([CAVITATION.margin(a, e, hh, loop.speed)
+                           for e, hh in zip(hs("eff"), hs("hs"))])
         if q == "cav":
             return (wet & (margin > 0.0)).astype(float)
         smooth = np.array([act.smooth_cavitation(mg) for mg in margin])

@@ -35,7 +35,8 @@ import math
 import numpy as np
 
 from optiride import actuators as act
-from optiride.reference import (_ACT_KEYS, _affine, _lift_curve, _metrics_from_histories,
+from optiride.foil_terms import STALL
+from optiride.reference import (_ACT_KEYS, _affine, _metrics_from_histories,
                                 actuator_state, measure, sum_left)
 from optiride.statespace import discretise_siso
 from optiride.statespace import TransferFunction
@@ -175,11 +176,11 @@ def simulate_sampled(loop, gains_row, sampling, condition_index=0):
         for ai, a in enumerate(acts):
             new, rate_active, amp_active = act.actuator_update(
                 angle[ai], command[ai], a.rate_max, a.angle_min, a.angle_max, dt, lag[ai])
-            mid.append(loop.lift_gains[ai] * _lift_curve(a, aoa[ai] + 0.5 * (new - angle[ai]))
-                       * frac[ai] * cavf[ai])
+            ramp = aoa[ai] + 0.5 * (new - angle[ai])
+            mid.append(loop.lift_gains[ai] * STALL.lift_curve(a, ramp) * frac[ai] * cavf[ai])
             for q, v in zip(_ACT_KEYS, (angle[ai], new, h[ai], aoa[ai], lift[ai], rate_active,
-                                         amp_active, frac[ai], _lift_curve(a, aoa[ai]), hs[ai],
-                                         cavf[ai])):
+                                         amp_active, frac[ai], STALL.lift_curve(a, aoa[ai]),
+                                         hs[ai], cavf[ai])):
                 hist[f"{a.prefix}_{q}"][k] = v
             angle[ai] = new
         # 5. plant: one ZOH step, wave force at mid-step, actuator force averaged
