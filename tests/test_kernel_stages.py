@@ -27,6 +27,8 @@ import numpy as np
 import pytest
 
 from optiride import kernel
+from optiride.foil_terms import (CAVITATION, CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SMITH,
+                                 STALL)
 from optiride.heave_pitch import vessel_layout
 from optiride.layout import (Actuator, Controller, ControllerInput, Filter, FoilModel, Layout,
                              Output, Plant)
@@ -324,6 +326,99 @@ def test_every_variant_generates_the_same_source_and_parameters(variants):
             if g != e:
                 bad.append(f"{name}: {what}")
     assert not bad, "changed: " + ", ".join(bad)
+
+
+#: Fields of ``FoilModel`` that are the section's numbers (read by the objects), not
+#: switches of a physics.
+SECTION_NUMBERS = ("a0", "section_cl_alpha")
+
+
+def test_every_physics_switch_of_the_foil_model_has_exactly_one_object():
+    switches = sorted(f.name for f in dataclasses.fields(FoilModel)
+                      if f.name not in SECTION_NUMBERS)
+    assert sorted(t.switch for t in PHYSICS) == switches
+    assert len({type(t) for t in PHYSICS}) == len(PHYSICS)
+
+
+def test_an_objects_parameter_names_are_those_of_the_values_it_computes(variants):
+    """For every actuator of every variant and each physics object: the names it
+    declares are, in order, the keys of the values it computes at any speed, and the
+    kernel's parameter vector holds exactly those, after the actuator's core ones,
+    with those values."""
+    checked = 0
+    for name, (layout, _, _) in variants.items():
+        names = kernel.parameter_names(layout)
+        loop = _fixed_loop(layout)
+        values = dict(zip(names, kernel.parameter_values(layout, loop)))
+        for ai, a in enumerate(layout.actuators):
+            own = []
+            for term in PHYSICS:
+                declared = term.names(a)
+                for speed in (loop.speed, 2.5, 20.6):
+                    computed = term.parameters(a, speed)
+                    assert tuple(computed) == declared, (name, a.name, type(term).__name__)
+                    assert all(isinstance(v, float) and np.isfinite(v)
+                               for v in computed.values())
+                assert declared == () or term.on(a), (name, a.name, type(term).__name__)
+                for k, v in term.parameters(a, loop.speed).items():
+                    assert values[f"a{ai}_{k}"] == v, (name, a.name, k)
+                own += declared
+                checked += len(declared)
+            segment = [n[len(f"a{ai}_"):] for n in names if n.startswith(f"a{ai}_")]
+            assert segment == list(kernel.ACTUATOR_PARAMETERS) + own, (name, a.name)
+    assert checked > 100
+
+
+@pytest.mark.parametrize("variant, term", [
+    ("stall_off", STALL), ("emergence_off", EMERGENCE), ("cavity_lift_off", CAVITY_LIFT),
+    ("orbital_off", ORBITAL), ("smith_off", SMITH), ("tfoil_no_cavitation", CAVITATION)])
+def test_switching_one_physics_off_takes_away_its_own_parameters_and_lines(variants, variant,
+                                                                          term):
+    """The T-foil with one physics off: the kernel's vector loses that object's
+    parameters (and, where its switch takes another with it, that one's: no cavitation,
+    no cavity lift), its source loses lines, and nothing else of the layout moves."""
+    full, record, precision = variants["ferry"]
+    off = variants[variant][0]
+    tf = full.actuator("tfoil")
+    gone = set(kernel.parameter_names(full)) - set(kernel.parameter_names(off))
+    lost = [t for t in PHYSICS if t.on(tf) and not t.on(off.actuator("tfoil"))]
+    assert term in lost
+    assert gone == {f"a0_{n}" for t in lost for n in t.names(tf)}
+    assert set(kernel.parameter_names(off)) <= set(kernel.parameter_names(full))
+    src_full = kernel.generate_source(full, record, kernel.CHUNK, precision).splitlines()
+    src_off = kernel.generate_source(off, record, kernel.CHUNK, precision).splitlines()
+    assert len(src_off) < len(src_full)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("variant", ["stall_off", "emergence_off", "free_surface_on",
+                                     "cavity_lift_off", "orbital_off", "smith_off",
+                                     "section_fit_off", "tfoil_no_cavitation",
+                                     "flaps_cavitate"])
+def test_the_kernel_equals_the_reference_with_each_physics_switched(variants, variant):
+    """Each object is read by the kernel and the plain reference alike: with one physics
+    of an actuator switched, every metric agrees to 1e-9 (as tests/test_core_reference.py
+    holds the default ferry)."""
+    from optiride import BatchSimulator
+    from optiride.conditions import SeaCondition
+    from optiride.loop import loop_from_condition
+    from optiride.reference import simulate_one
+    from optiride.simulate import evaluate_chunk
+
+    sim = BatchSimulator(default_vessel(),
+                         [SeaCondition(40, 5, seed=31, duration_s=40, transient_s=10)])
+    layout = variants[variant][0]
+    loop = loop_from_condition(layout, sim.prepared[0])
+    g = np.zeros((3, len(layout.gain_names)))
+    g[:, layout.gain_names.index("fl_mean_rad")] = np.radians(7.5)
+    g[1, :6] = (0.05, 0.1, 0.005, 0.05, 0.1, 0.005)
+    g[2, :6] = (0.3, 0.6, 0.03, 0.2, 0.4, 0.02)
+    metrics, diverged = evaluate_chunk([loop], g)
+    for i, row in enumerate(g):
+        ref, div, _ = simulate_one(loop, row)
+        assert not div and not diverged[i, 0]
+        for m, want in ref.items():
+            assert metrics[m][i, 0] == pytest.approx(want, rel=1e-9, abs=1e-12), (i, m)
 
 
 if __name__ == "__main__":          # print the fingerprints (to refresh EXPECTED)
