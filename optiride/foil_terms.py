@@ -62,6 +62,9 @@ class FoilTerm:
 
     #: The ``FoilModel`` field that switches it.
     switch = ""
+    #: The per-step quantities it defines (``act:<actuator>:<q>``, ``optiride.metrics``:
+    #: each in ``ACT_QUANTITIES``), every one 0 when it is off.
+    quantities = ()
 
     def on(self, a):
         """Whether actuator ``a`` has this physics."""
@@ -86,6 +89,20 @@ class FoilTerm:
         """Lines loading the per-step inputs it reads (before the lane loop)."""
         return []
 
+    def quantity_lines(self, ai, a, wanted, rise):
+        """Lines computing what its ``quantities`` read at t_k, for those of them in
+        ``wanted`` (the kept metrics'; ``rise``: the hull's displacement at the foil)."""
+        return []
+
+    def quantity_sources(self, ai, a):
+        """{quantity: source expression} of its ``quantities`` ('0.0' when off)."""
+        return {}
+
+    def quantity(self, a, q, series, speed):
+        """The reference's record of quantity ``q`` (an array over the scored steps) from
+        the stored histories ``series(key)`` (``optiride.reference``) at ``speed``."""
+        raise KeyError(q)
+
 
 @dataclass(frozen=True)
 class Cavitation(FoilTerm):
@@ -94,6 +111,17 @@ class Cavitation(FoilTerm):
     ventilated flow) both are 0."""
 
     switch = "cavitates"
+    quantities = ("cav", "cav_smooth")
+
+    def quantity_lines(self, ai, a, wanted, rise):
+        if not self.on(a):
+            return []
+        lines = []
+        if "cav" in wanted or "cav_smooth" in wanted:
+            lines += self.margin_source(ai, a, SMITH.head_source(ai, a, rise))
+        if "cav_smooth" in wanted:
+            lines += self.smooth_source(ai)
+        return lines
 
     def margin_source(self, ai, a, head):
         """Lines of ``mg<ai>`` = -Cp,min - sigma at the (stalled) effective incidence
@@ -117,6 +145,19 @@ class Cavitation(FoilTerm):
         """-Cp,min - sigma [-] at the (stalled) effective incidence ``eff`` [rad] and the
         pressure head ``hs`` [m] (``SectionFit.minus_cp_min``)."""
         return SECTION_FIT.margin(a, eff, hs, speed)
+
+    def quantity(self, a, q, series, speed):
+        import numpy as np
+
+        if not self.on(a):
+            return np.zeros_like(series("h"))
+        wet = series("h") > 0.0
+        margin = np.array([self.margin(a, e, hh, speed)
+                           for e, hh in zip(series("eff"), series("hs"))])
+        if q == "cav":
+            return (wet & (margin > 0.0)).astype(float)
+        smooth = np.array([act.smooth_cavitation(mg) for mg in margin])
+        return np.where(wet, smooth, 0.0)
 
 
 @dataclass(frozen=True)
@@ -163,6 +204,7 @@ class Stall(FoilTerm):
     s4 = 1 / (4 blend), sa = alpha_s [rad]. Off: linear lift, never stalled."""
 
     switch = "stall"
+    quantities = ("stall",)
 
     def values(self, a, speed):
         a_s, blend = a.physics.stall_angle, a.physics.stall[1]
@@ -186,8 +228,10 @@ class Stall(FoilTerm):
                   f"{dst} = sx{ai} if {src} >= 0.0 else -sx{ai}"]
         return lines, dst
 
-    def quantity_source(self, ai, a):
-        return f"(1.0 if abs(aoa{ai}) > p_a{ai}_sa else 0.0)" if self.on(a) else "0.0"
+    def quantity_sources(self, ai, a):
+        """``stall``: 1 while |incidence| is past the stall angle."""
+        return {"stall": f"(1.0 if abs(aoa{ai}) > p_a{ai}_sa else 0.0)" if self.on(a)
+                else "0.0"}
 
     def lift_curve(self, a, alpha):
         """The lift per unit of the lift gain [rad]: alpha (eq. 15), or C_L(alpha) / C_La."""
@@ -203,6 +247,11 @@ class Stall(FoilTerm):
             return 0.0
         return float(is_stalled(alpha, a.physics.section_cl_alpha, a.physics.stall[0]))
 
+    def quantity(self, a, q, series, speed):
+        import numpy as np
+
+        return np.array([self.stalled(a, v) for v in series("aoa")], dtype=float)
+
 
 @dataclass(frozen=True)
 class Emergence(FoilTerm):
@@ -213,6 +262,7 @@ class Emergence(FoilTerm):
     full lift when submerged, none out of the water."""
 
     switch = "emergence"
+    quantities = ("vent",)
 
     def values(self, a, speed):
         em = a.physics.emergence
@@ -251,8 +301,13 @@ class Emergence(FoilTerm):
         """The wetted fraction the profile drag is taken over."""
         return f"ef{ai}" if self.on(a) else f"(1.0 if wet{ai} else 0.0)"
 
-    def vent_source(self, ai, a):
-        return f"(1.0 if ef{ai} < 1.0 else 0.0)" if self.on(a) else f"(0.0 if wet{ai} else 1.0)"
+    def quantity_sources(self, ai, a):
+        """``vent``: 1 while the lift fraction is below 1 (off: while out of the water)."""
+        return {"vent": f"(1.0 if ef{ai} < 1.0 else 0.0)" if self.on(a)
+                else f"(0.0 if wet{ai} else 1.0)"}
+
+    def quantity(self, a, q, series, speed):
+        return (series("frac") < 1.0).astype(float)
 
     def fraction(self, a, h):
         """Lift fraction [-] at submergence h [m]."""

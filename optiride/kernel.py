@@ -8,6 +8,19 @@ its cache key) into a cache folder, imports it and compiles it with numba (its o
 the machine code). The numbers (plant, actuators, filters, gains) are run-time
 parameters, so one compiled kernel serves every speed, sea and time step of a layout.
 
+The source is written by ``STAGES``, one function per part of the loop over a shared
+context (``_Kernel``: the structure, the buffer's rows, the lines): the module and the
+task loop, each candidate's gains and sizes, the step's inputs, the foils' flow angles,
+then in the lane loop the numbered steps of ``optiride.reference`` (1 actuators,
+2 outputs, 3 filters, 4 controllers), the metrics' accumulators (the quantities at
+t_k) and 5 the plant, and the results. An actuator's optional physics (stall,
+emergence, orbital velocity, Smith, cavity lift, its cavitation and section fit) are
+the objects of ``optiride.foil_terms.PHYSICS``: each declares its ``FoilModel``
+switch, its run-time parameters with their values (``parameter_names`` lists, per
+actuator, ``ACTUATOR_PARAMETERS`` and then each object's, ``parameter_values`` takes
+the same objects' values) and the lines it adds to the stages, and the reference
+calls the same objects' scalar functions.
+
 Array layout (the contract of ``optiride.simulate``): ``gains[n_candidates, n_gains]``
 (``layout.gain_names``, any number of candidates; after the controller gains, the
 design columns of ``layout.design``: an actuator's area [m^2] and rate limit [rad/s]
@@ -66,7 +79,7 @@ from .actuators import CAVITATION_SMOOTH_WIDTH, servo_factor
 from .constants import G, RHO_SEA
 from .controllers import pid_coefficients
 from .drag import drag_coefficients
-from .foil_terms import (CAVITATION, CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SECTION_FIT, SMITH,
+from .foil_terms import (CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SECTION_FIT, SMITH,
                          STALL, physics_names, physics_values, sigma_at_zero_head)
 from .metrics import accumulators
 
@@ -657,20 +670,16 @@ def _quantities(g):
         qexpr[f"filt:{f.name}"] = f"w{fi}"
     for ai, a in enumerate(g.acts):
         pre = f"act:{a.name}:"
-        if any(q.startswith(pre) for q in need):
+        wanted = {q[len(pre):] for q in need if q.startswith(pre)}
+        if wanted:
             w(J + f"wet{ai} = h{ai} > 0.0")
-        if CAVITATION.on(a) and (pre + "cav" in need or pre + "cav_smooth" in need):
-            g.lines_at(J, CAVITATION.margin_source(ai, a, SMITH.head_source(ai, a, g.rise(ai))))
-        if CAVITATION.on(a) and pre + "cav_smooth" in need:
-            g.lines_at(J, CAVITATION.smooth_source(ai))
+        for term in PHYSICS:
+            g.lines_at(J, term.quantity_lines(ai, a, wanted, g.rise(ai)))
+            qexpr.update({pre + q: e for q, e in term.quantity_sources(ai, a).items()})
         qexpr.update({pre + "angle": f"old{ai}", pre + "step": f"(new{ai} - old{ai})",
                       pre + "amp": f"(1.0 if al{ai} else 0.0)",
                       pre + "rate": f"(1.0 if rl{ai} else 0.0)", pre + "lift": f"l{ai}",
-                      pre + "dry": f"(0.0 if wet{ai} else 1.0)"})
-        qexpr.update({pre + q: e for q, e in CAVITATION.quantity_sources(ai, a).items()})
-        qexpr[pre + "aoa"] = f"aoa{ai}"
-        qexpr[pre + "stall"] = STALL.quantity_source(ai, a)
-        qexpr[pre + "vent"] = EMERGENCE.vent_source(ai, a)
+                      pre + "dry": f"(0.0 if wet{ai} else 1.0)", pre + "aoa": f"aoa{ai}"})
         # added resistance D = dq f + di L^2 [kN] (optiride.drag), its power D U [kW]
         if pre + "drag" in need or pre + "drag_power" in need:
             frac = EMERGENCE.wetted_source(ai, a)

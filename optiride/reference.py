@@ -5,8 +5,10 @@ the same layout (``optiride.layout``) but nothing of the kernel's generated code
 steps the loop in plain Python with the scalar physics functions of
 ``optiride.actuators``, runs each filter in its direct ZOH form (the kernel uses the
 modal form), stores every per-step quantity, and reduces the stored record with numpy
-(``optiride.metrics.reduce_histories``). It shares with the kernel only the layout and
-the metric definitions. It is slow on purpose (pure Python per step).
+(``optiride.metrics.reduce_histories``). It shares with the kernel only the layout, the
+metric definitions and the objects of the optional physics (``optiride.foil_terms``:
+their plain scalar functions here, the lines they generate there). It is slow on
+purpose (pure Python per step).
 
 The loop at step k (t = k dt), the same in the kernel:
  1. each actuator's submergence (its depth plus the local wave elevation minus the
@@ -23,6 +25,9 @@ The loop at step k (t = k dt), the same in the kernel:
  5. the plant advances one ZOH step under the wave force at t_k + dt/2 plus the
     actuator force over the step: the incidence of step 1 with the angle's ramp from
     its old to its new value averaged (trapezoid), zero if out of the water.
+The metrics reduce the quantities at t_k (the outputs, filters, and each actuator's of
+steps 1 and 4): stored here and reduced at the end, accumulated in the kernel between
+its steps 4 and 5.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ import numpy as np
 from . import actuators as act
 from .controllers import pid_coefficients
 from .drag import added_resistance
-from .foil_terms import CAVITATION, CAVITY_LIFT, EMERGENCE, ORBITAL, SMITH, STALL
+from .foil_terms import CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SMITH, STALL
 from .heave_pitch import DIVERGENCE_WVA
 from .metrics import reduce_histories
 from .statespace import discretise_siso
@@ -250,17 +255,9 @@ def _metrics_from_histories(loop, hist, acts=None):
             if CAVITY_LIFT.on(a):
                 d = d + CAVITY_LIFT.drag(a, hs("lift"), hs("hs"), hs("eff"), loop.speed)
             return d if q == "drag" else d * loop.speed
-        if q == "stall":
-            return np.array([STALL.stalled(a, v) for v in hs("aoa")], dtype=float)
-        if q == "vent":
-            return (hs("frac") < 1.0).astype(float)
-        if not CAVITATION.on(a):
-            return np.zeros_like(hs("h"))
-        margin = np.array([CAVITATION.margin(a, e, hh, loop.speed)
-                           for e, hh in zip(hs("eff"), hs("hs"))])
-        if q == "cav":
-            return (wet & (margin > 0.0)).astype(float)
-        smooth = np.array([act.smooth_cavitation(mg) for mg in margin])
-        return np.where(wet, smooth, 0.0)
+        for term in PHYSICS:            # stall, vent, cav, cav_smooth (optiride.foil_terms)
+            if q in term.quantities:
+                return term.quantity(a, q, hs, loop.speed)
+        raise KeyError(f"metric quantity {name!r}: not a quantity of this layout")
 
     return reduce_histories(L.metrics, quantity, loop.dt, loop.inactive)

@@ -369,6 +369,20 @@ def test_an_objects_parameter_names_are_those_of_the_values_it_computes(variants
     assert checked > 100
 
 
+def test_the_objects_quantities_are_the_registrys_and_the_kernel_defines_them_all():
+    """A physics' quantities (``stall``, ``vent``, ``cav``, ...) are each declared by one
+    object, are quantities of the metric registry, and the generated kernel has a
+    source for every registry quantity of every actuator (0 where a physics is off)."""
+    from optiride.metrics import ACT_QUANTITIES
+
+    declared = [q for t in PHYSICS for q in t.quantities]
+    assert len(set(declared)) == len(declared)
+    assert set(declared) <= set(ACT_QUANTITIES)
+    for layout in (vessel_layout(default_vessel()), vessel_layout(seed_vessel())):
+        q = kernel._quantities(kernel._Kernel(layout, False, kernel.CHUNK, "f64"))  # noqa: SLF001
+        assert {f"act:{a.name}:{x}" for a in layout.actuators for x in ACT_QUANTITIES} <= set(q)
+
+
 @pytest.mark.parametrize("variant, term", [
     ("stall_off", STALL), ("emergence_off", EMERGENCE), ("cavity_lift_off", CAVITY_LIFT),
     ("orbital_off", ORBITAL), ("smith_off", SMITH), ("tfoil_no_cavitation", CAVITATION)])
