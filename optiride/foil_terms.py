@@ -28,8 +28,11 @@ whichever fit the foil has) before the optional ones (``c3`` of :class:`SectionF
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+
+import numpy as np
 
 from . import actuators as act
 from .cavitation import (PARTIAL_CAVITY_LIMIT, SUPERCAVITATING_LIFT_RATIO, cavitation_margin,
@@ -43,15 +46,38 @@ _NAMES_SPEED = 1.0
 
 
 def sigma_at_zero_head(speed):
-    """sigma at zero pressure head, (p_atm - p_v) / (0.5 rho U^2) [-], speed U [m/s]:
-    sigma = sigma_0 + sig1 h for a head h [m] (``optiride.cavitation``)."""
+    """The cavitation number at zero pressure head (``optiride.cavitation``: sigma =
+    sigma_0 + rho g h / (0.5 rho U^2) at a head h [m]).
+
+    Parameters
+    ----------
+    speed : float
+        The ship's speed U [m/s].
+
+    Returns
+    -------
+    float
+        sigma_0 = (p_atm - p_v) / (0.5 rho U^2) [-].
+    """
     q_dyn = 0.5 * RHO_SEA * speed * speed
     return (P_ATM_KPA - P_VAPOUR_KPA) / q_dyn
 
 
 def section_incidence(a, eff):
-    """alpha_2D = C_L / a0 [rad] of the foil's wetted-flow lift at its (stalled)
-    effective incidence ``eff`` [rad]: C_L = C_La eff."""
+    """The section incidence of a foil's wetted-flow lift.
+
+    Parameters
+    ----------
+    a : optiride.layout.Actuator
+        The foil (its ``physics``: section lift slope a0 and 3-D lift slope C_La).
+    eff : float
+        Its (stalled) effective incidence [rad].
+
+    Returns
+    -------
+    float
+        alpha_2D = C_L / a0 [rad] with C_L = C_La eff.
+    """
     return a.physics.section_cl_alpha * eff / a.physics.a0
 
 
@@ -147,8 +173,6 @@ class Cavitation(FoilTerm):
         return SECTION_FIT.margin(a, eff, hs, speed)
 
     def quantity(self, a, q, series, speed):
-        import numpy as np
-
         if not self.on(a):
             return np.zeros_like(series("h"))
         wet = series("h") > 0.0
@@ -248,8 +272,6 @@ class Stall(FoilTerm):
         return float(is_stalled(alpha, a.physics.section_cl_alpha, a.physics.stall[0]))
 
     def quantity(self, a, q, series, speed):
-        import numpy as np
-
         return np.array([self.stalled(a, v) for v in series("aoa")], dtype=float)
 
 
@@ -321,8 +343,6 @@ class Emergence(FoilTerm):
     def resized(self, a, ratio):
         """``a.physics`` for the area ratio ``ratio`` = A / A_0: ramp depth and chord
         times sqrt(ratio) (geometric similarity)."""
-        import dataclasses
-
         if not self.on(a):
             return a.physics
         em = a.physics.emergence
@@ -429,8 +449,6 @@ class CavityLift(FoilTerm):
         effective incidence [rad] per step (0 when off)."""
         if not self.on(a):
             return 0.0
-        import numpy as np
-
         return np.array([cavity_drag(lv, cavitation_number_from_head(hh, speed),
                                      section_incidence(a, e))
                          for lv, hh, e in zip(lift, hs, eff)])
@@ -448,12 +466,36 @@ PHYSICS = (CAVITATION, SECTION_FIT, STALL, EMERGENCE, ORBITAL, SMITH, CAVITY_LIF
 
 
 def physics_names(a):
-    """Names (after ``a<i>_``) of actuator ``a``'s optional-physics parameters."""
+    """The kernel's names of an actuator's optional-physics parameters.
+
+    Parameters
+    ----------
+    a : optiride.layout.Actuator
+        The actuator.
+
+    Returns
+    -------
+    tuple of str
+        Each object's of :data:`PHYSICS` (after ``a<i>_``), in that order.
+    """
     return tuple(n for t in PHYSICS for n in t.names(a))
 
 
 def physics_values(a, speed):
-    """{name: value} of actuator ``a``'s optional-physics parameters at ``speed`` [m/s]."""
+    """The values of an actuator's optional-physics parameters.
+
+    Parameters
+    ----------
+    a : optiride.layout.Actuator
+        The actuator.
+    speed : float
+        The ship's speed [m/s].
+
+    Returns
+    -------
+    dict
+        {name: value} (names as :func:`physics_names`, in its order).
+    """
     v = {}
     for t in PHYSICS:
         v.update(t.parameters(a, speed))

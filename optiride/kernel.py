@@ -181,11 +181,11 @@ def task_table(n, n_records, threads=1, width=CHUNK, vector=None):
 
 
 # -- names of parameters and history signals ----------------------------------------
-#: Every actuator's core parameters (after ``a<i>_``): lift gain, still-water depth,
-#: stroke, rate step, servo factor and its inverse, feedback sign, the cavitation-
-#: inception fit (``foil_terms.SectionFit.inception``: cc = c0 - sigma_0, c1, c2),
-#: area A_0, rate limit, drag coefficients and speed; its optional physics' follow
-#: (``optiride.foil_terms.PHYSICS``).
+#: Every actuator's core parameters (after ``a<i>_``; their values: ``actuator_values``):
+#: lift gain, still-water depth, stroke, rate step, servo factor and its inverse,
+#: feedback sign, the cavitation-inception fit (``foil_terms.SectionFit.inception``:
+#: cc = c0 - sigma_0, c1, c2), area A_0, rate limit, drag coefficients and speed; its
+#: optional physics' follow (``optiride.foil_terms.PHYSICS``).
 ACTUATOR_PARAMETERS = ("g", "h0", "lo", "hi", "r", "lag", "ilag", "sign", "cc", "c1", "c2",
                        "A0", "rm", "dq", "di", "du")
 
@@ -217,11 +217,42 @@ def parameter_names(layout):
     return tuple(names)
 
 
+def actuator_values(a, lift_gain, dt, speed, drag=True):
+    """{name: value} of an actuator's core parameters, in ``ACTUATOR_PARAMETERS`` order.
+
+    Parameters
+    ----------
+    a : optiride.layout.Actuator
+        The actuator.
+    lift_gain : float
+        Its lift gain at this speed [kN/rad] (``PreparedLoop.lift_gains``).
+    dt, speed : float
+        The time step [s] and the ship's speed [m/s].
+    drag : bool
+        Whether a metric needs its drag (else its drag coefficients are 0).
+
+    Returns
+    -------
+    dict
+        The values under the names of ``ACTUATOR_PARAMETERS`` (after ``a<i>_``).
+    """
+    lag = servo_factor(a.servo_time, dt)
+    # -Cp,min - sigma = cc + |e| (c1 + |e| (c2 + ...)) - sig1 h_s at the effective
+    # incidence e (optiride.foil_terms.SectionFit)
+    c0, c1, c2, _ = SECTION_FIT.inception(a)
+    # size and drag (optiride.drag): A_0 [m^2], rate limit [rad/s], D = dq f + di L^2
+    # [kN] at this speed (0 when no metric needs the drag), U [m/s]
+    dq, di = drag_coefficients(a.area, a.cl_alpha, speed, a.physics.a0) if drag else (0.0, 0.0)
+    return {"g": lift_gain, "h0": a.depth, "lo": a.angle_min, "hi": a.angle_max,
+            "r": a.rate_max * dt, "lag": lag, "ilag": 1.0 / lag, "sign": a.sign,
+            "cc": c0 - sigma_at_zero_head(speed), "c1": c1, "c2": c2, "A0": a.area,
+            "rm": a.rate_max, "dq": dq, "di": di, "du": speed}
+
+
 def parameter_values(layout, loop):
     """``params`` for ``layout`` on a prepared loop (``optiride.loop.PreparedLoop``)."""
     dt, speed = loop.dt, loop.speed
     q_dyn = 0.5 * RHO_SEA * speed * speed
-    sig0 = sigma_at_zero_head(speed)                   # sigma = sig0 + sig1 h
     d_a, d_b, k_t = pid_coefficients(layout.pid.derivative_filter_s,
                                      layout.pid.tracking_time_s, dt)
     v = {"inv_u": 1.0 / speed, "sig1": RHO_SEA * G / q_dyn,
@@ -245,22 +276,9 @@ def parameter_values(layout, loop):
         v[f"fd_{fi}"] = float(sd)
     need = {q for _, q in accumulators(layout.metrics)}
     for ai, a in enumerate(layout.actuators):
-        lag = servo_factor(a.servo_time, dt)
-        # -Cp,min - sigma = cc + |e| (c1 + |e| (c2 + ...)) - sig1 h_s at the effective
-        # incidence e (optiride.foil_terms.SectionFit)
-        c0, c1, c2, _ = SECTION_FIT.inception(a)
-        # size and drag (optiride.drag): A_0 [m^2], rate limit [rad/s], D = dq f + di L^2
-        # [kN] at this speed (0 when no metric needs the drag), U [m/s]
-        dq, di = (drag_coefficients(a.area, a.cl_alpha, speed, a.physics.a0)
-                  if f"act:{a.name}:drag" in need or f"act:{a.name}:drag_power" in need
-                  else (0.0, 0.0))
-        v.update({f"a{ai}_A0": a.area, f"a{ai}_rm": a.rate_max, f"a{ai}_dq": dq,
-                  f"a{ai}_di": di, f"a{ai}_du": speed})
-        v.update({f"a{ai}_g": loop.lift_gains[ai], f"a{ai}_h0": a.depth,
-                  f"a{ai}_lo": a.angle_min, f"a{ai}_hi": a.angle_max,
-                  f"a{ai}_r": a.rate_max * dt, f"a{ai}_lag": lag, f"a{ai}_ilag": 1.0 / lag,
-                  f"a{ai}_sign": a.sign, f"a{ai}_cc": c0 - sig0, f"a{ai}_c1": c1,
-                  f"a{ai}_c2": c2})
+        drag = f"act:{a.name}:drag" in need or f"act:{a.name}:drag_power" in need
+        core = actuator_values(a, loop.lift_gains[ai], dt, speed, drag)
+        v.update({f"a{ai}_{k}": x for k, x in core.items()})
         v.update({f"a{ai}_{k}": x for k, x in physics_values(a, speed).items()})
         v.update({f"af_{ai}_{i}": c for i, c in enumerate(a.force)})
         v.update({f"am_{ai}_{i}": c for i, c in enumerate(a.immersion)})
@@ -904,7 +922,8 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
     return fn
 
 
-__all__ = ["CHUNK", "F32_BLOCK", "PRECISIONS", "VECTOR", "VECTOR_F32", "chunk_bounds",
+__all__ = ["ACTUATOR_PARAMETERS", "CHUNK", "F32_BLOCK", "PRECISIONS", "STAGES", "VECTOR",
+           "VECTOR_F32", "actuator_values", "chunk_bounds",
            "register_bits", "task_table",
            "generate_source", "get_kernel", "history_signals", "parameter_names",
            "parameter_values", "vector_lanes"]

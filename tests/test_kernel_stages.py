@@ -343,8 +343,8 @@ def test_every_physics_switch_of_the_foil_model_has_exactly_one_object():
 def test_an_objects_parameter_names_are_those_of_the_values_it_computes(variants):
     """For every actuator of every variant and each physics object: the names it
     declares are, in order, the keys of the values it computes at any speed, and the
-    kernel's parameter vector holds exactly those, after the actuator's core ones,
-    with those values."""
+    kernel's parameter vector holds exactly those, after the actuator's core ones
+    (whose values are computed under those names too), with those values."""
     checked = 0
     for name, (layout, _, _) in variants.items():
         names = kernel.parameter_names(layout)
@@ -366,6 +366,9 @@ def test_an_objects_parameter_names_are_those_of_the_values_it_computes(variants
                 checked += len(declared)
             segment = [n[len(f"a{ai}_"):] for n in names if n.startswith(f"a{ai}_")]
             assert segment == list(kernel.ACTUATOR_PARAMETERS) + own, (name, a.name)
+            for drag in (False, True):
+                core = kernel.actuator_values(a, loop.lift_gains[ai], loop.dt, loop.speed, drag)
+                assert tuple(core) == kernel.ACTUATOR_PARAMETERS, (name, a.name)
     assert checked > 100
 
 
