@@ -15,6 +15,9 @@ declares all of that physics:
   of the loop (``optiride.reference``'s numbered steps), for actuator index ``ai``
   (names of the generated locals: ``h<ai>`` submergence, ``aoa<ai>`` incidence,
   ``ea<ai>`` the stalled one, ``l<ai>`` lift, ``wet<ai>``, ...);
+* ``quantities``: the per-step quantities it defines for the metrics (``stall``,
+  ``vent``, ``cav``, ``cav_smooth``: ``optiride.metrics``), with their kernel sources
+  (``quantity_sources``, ``quantity_lines``) and the reference's record (``quantity``);
 * scalar methods: what the reference loop calls for the same step.
 
 Switched off, an object's methods give the seed's model (no parameters, no lines,
@@ -169,7 +172,7 @@ class Cavitation(FoilTerm):
 
     def margin(self, a, eff, hs, speed):
         """-Cp,min - sigma [-] at the (stalled) effective incidence ``eff`` [rad] and the
-        pressure head ``hs`` [m] (``SectionFit.minus_cp_min``)."""
+        pressure head ``hs`` [m] (``SectionFit.margin``)."""
         return SECTION_FIT.margin(a, eff, hs, speed)
 
     def quantity(self, a, q, series, speed):
