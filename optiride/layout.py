@@ -194,7 +194,9 @@ class Filter:
 @dataclass(frozen=True)
 class FoilModel:
     """An actuator's physics beyond eq. 15's linear lift; every field's default is the
-    seed's model (``docs/physics_fixes.md``).
+    seed's model (``docs/physics_fixes.md``). Each switch (every field but the numbers
+    a0 and section_cl_alpha) is read, by the kernel and the reference alike, through its
+    one object of ``optiride.foil_terms.PHYSICS``: a new switch comes with its object.
 
     cavitates: whether a leading-edge suction peak applies (False for a transom flap in
     ventilated flow: its cavitation quantities are 0);

@@ -3,7 +3,7 @@
 This is the oracle that the compiled kernel (``optiride.kernel``) must equal. It reads
 the same layout (``optiride.layout``) but nothing of the kernel's generated code: it
 steps the loop in plain Python with the scalar physics functions of
-``optiride.actuators``, runs each filter in its direct ZOH form (the kernel uses the
+``optiride.actuators`` and of the physics objects, runs each filter in its direct ZOH form (the kernel uses the
 modal form), stores every per-step quantity, and reduces the stored record with numpy
 (``optiride.metrics.reduce_histories``). It shares with the kernel only the layout, the
 metric definitions and the objects of the optional physics (``optiride.foil_terms``:
