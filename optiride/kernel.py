@@ -360,6 +360,19 @@ def accumulate(w, indent, op, dst, e):
         w(indent + f"{dst} = max({dst}, abs({e}))")
 
 
+def task_head(w, names):
+    """Emit the head of one task of the generated task loop (``for c in ...``): its
+    record, first candidate, width and transient, and the record's run-time parameters
+    as locals ``p_<name>`` (``names``: in ``P``'s column order); ``w`` writes a line.
+    The ferry's and the strip kernels' one form."""
+    w(I2 + "rec = tasks[c, 0]")
+    w(I2 + "lo = tasks[c, 1]")
+    w(I2 + "cw = tasks[c, 2] - lo")
+    w(I2 + "n_tr = n_transient[rec]")
+    for k, name in enumerate(names):
+        w(I2 + f"p_{name} = P[rec, {k}]")
+
+
 class _Rows:
     """Row offsets in the per-chunk buffer."""
 
@@ -464,12 +477,7 @@ def _header(g):
     # threads, so a population whose chunks do not divide evenly among the threads is
     # balanced over the records instead
     w(I1 + "for c in range(n_tasks):")
-    w(I2 + "rec = tasks[c, 0]")
-    w(I2 + "lo = tasks[c, 1]")
-    w(I2 + "cw = tasks[c, 2] - lo")
-    w(I2 + "n_tr = n_transient[rec]")
-    for k, name in enumerate(parameter_names(g.layout)):
-        w(I2 + f"p_{name} = P[rec, {k}]")
+    task_head(w, parameter_names(g.layout))
     w(I2 + f"b = np.zeros({g.n_buf} * CHUNK{', dtype=np.float32' if g.f32 else ''})")
     if g.f32:
         w(I2 + f"ba = np.zeros({max(len(g.accs), 1)} * CHUNK)")
@@ -924,6 +932,6 @@ def get_kernel(layout, record=False, chunk=CHUNK, precision="f64"):
 
 __all__ = ["ACTUATOR_PARAMETERS", "CHUNK", "F32_BLOCK", "PRECISIONS", "STAGES", "VECTOR",
            "VECTOR_F32", "actuator_values", "chunk_bounds",
-           "register_bits", "task_table",
+           "register_bits", "task_head", "task_table",
            "generate_source", "get_kernel", "history_signals", "parameter_names",
            "parameter_values", "vector_lanes"]

@@ -25,7 +25,7 @@ import hashlib
 
 import numpy as np
 
-from .kernel import CHUNK, accumulate, import_generated, task_table
+from .kernel import CHUNK, accumulate, import_generated, task_head, task_table
 from .metrics import accumulators, finalise
 from .strip_layout import DIVERGE_ROLL, parameter_names, parameters
 
@@ -83,12 +83,7 @@ def generate_source(layout, names, chunk=CHUNK):
       "diverged_out, hist, tasks):")
     w(I1 + "n_steps = force_out.shape[1]")
     w(I1 + "for c in range(tasks.shape[0]):")
-    w(I2 + "rec = tasks[c, 0]")
-    w(I2 + "lo = tasks[c, 1]")
-    w(I2 + "cw = tasks[c, 2] - lo")
-    w(I2 + "n_tr = n_transient[rec]")
-    for k, name in enumerate(names):
-        w(I2 + f"p_{name} = P[rec, {k}]")
+    task_head(w, names)
     w(I2 + f"b = np.zeros({n_buf} * CHUNK)")
     w(I2 + "for j in range(cw):")
     for gi in range(len(terms)):
