@@ -49,7 +49,9 @@ class SeaCondition:
     transient_s : float
         Simulated first and discarded [s].
     heading_deg : float
-        Wave heading [deg]: 180 is head seas (90-180 supported).
+        Wave heading [deg], 0-360: 180 is head seas, 0 following, 90 and 270 beam
+        seas (waves from starboard and from port). Below 90 and above 270 deg the
+        waves overtaking the ship are met from astern (``optiride.waves``).
     spectrum : {"bretschneider", "jonswap"}
         The wave spectrum (Bretschneider is the paper's).
     method : {"spectrum", "shaping_filter"}
@@ -63,7 +65,7 @@ class SeaCondition:
     Raises
     ------
     ValueError
-        A bad field, named (``SeaCondition.heading_deg must be within 90-180 deg``).
+        A bad field, named (``SeaCondition.heading_deg must be within 0-360 deg``).
     """
 
     speed_kn: float = 40.0
@@ -88,8 +90,8 @@ class SeaCondition:
         num("duration_s", self.duration_s)
         num("transient_s", self.transient_s, allow_zero=True)
         num("heading_deg", self.heading_deg, positive=False)
-        if not 90.0 <= self.heading_deg <= 180.0:
-            raise ValueError(f"SeaCondition.heading_deg must be within 90-180 deg, got {self.heading_deg}")
+        if not 0.0 <= self.heading_deg <= 360.0:
+            raise ValueError(f"SeaCondition.heading_deg must be within 0-360 deg, got {self.heading_deg}")
         if self.ssn is None:
             if self.hs is None or self.tp is None:
                 raise ValueError("SeaCondition: give ssn, or both hs and tp")
@@ -106,6 +108,9 @@ class SeaCondition:
         waves.spectrum_function(self.spectrum)
         if self.method not in SEA_METHODS:
             raise ValueError(f"SeaCondition.method must be one of {SEA_METHODS}, got {self.method!r}")
+        if self.method == "shaping_filter" and not waves.is_one_to_one(self.speed, self.heading):
+            raise ValueError(f"SeaCondition.method: {waves.SHAPING_FILTER_FOLLOWING} "
+                             f"(heading_deg = {self.heading_deg:g})")
 
     @property
     def speed(self):
@@ -129,9 +134,11 @@ class SeaCondition:
 
     @property
     def peak_encounter_frequency(self):
-        """Encounter frequency of the spectral peak [rad/s] (eqs 3-7)."""
-        return float(waves.encounter_frequency(2 * math.pi / self.modal_period, self.speed,
-                                               self.heading))
+        """Encounter frequency of the spectral peak [rad/s] (eqs 3-7): its magnitude, the
+        frequency at which it is met (in following seas the peak wave may overtake the
+        ship, omega_e < 0)."""
+        return abs(float(waves.encounter_frequency(2 * math.pi / self.modal_period,
+                                                   self.speed, self.heading)))
 
     def label(self):
         """A short name of the condition, for file names and tables.
@@ -260,9 +267,24 @@ def prepare_condition(vessel, condition, dt):
                               f"{fm.bow_distance:g} m ahead of the c.o.g. (the vessel file's "
                               f"bow_distance_m; the seed does not give it)")
     if c.heading_deg != 180.0 and not own_forces:
+        following = "" if waves.is_one_to_one(speed, c.heading) else (
+            "; where a wave overtakes the ship (omega_e < 0) the gain at |omega_e| on the "
+            "wave met from astern, and the up to three wave lengths met at one |omega_e| "
+            "given one force gain (the fits know omega_e only, not the wave length)")
         approximations.append(f"heading {c.heading_deg:g} deg: the head-seas waves-to-forces "
                               f"transfer functions (eqs 9-10) applied at this heading's "
-                              f"encounter frequencies (the seed studies head seas only)")
+                              f"encounter frequencies (the seed studies head seas only)"
+                              + following)
+    if comps.bin is not None and hs > 0:
+        spec_fn = waves.spectrum_function(c.spectrum)
+        kept = (comps.significant_height() / 4.0) ** 2 / waves.spectrum_variance(
+            lambda w: spec_fn(w, hs, tp))
+        if kept < 0.99:
+            approximations.append(
+                f"sea at {c.heading_deg:g} deg, {c.speed_kn:g} kn: {100 * (1 - kept):.1f} % "
+                f"of the variance is met at |omega_e| outside the synthesis band "
+                f"{waves.SYNTHESIS_BAND[0]:g}-{waves.SYNTHESIS_BAND[1]:g} rad/s (the force "
+                f"fits' range) and left out")
     # The sea is faded in over the first half of the transient (at most RAMP_S) so the
     # ship does not start with an impulse: the scored record is untouched, and what the
     # integrators remember of the start no longer depends on the time step.

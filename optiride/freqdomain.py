@@ -104,6 +104,31 @@ def wave_force_response(vessel, speed_kn, omega_e, heading=math.pi):
     return force_gains(vessel, comps, speed_kn)
 
 
+def _branched_response_spectrum(vessel, condition, w, h):
+    """Response spectra [n_freq, n_out] of the loop's frequency response ``h`` [n_freq,
+    n_out, 2] (per kN, kN m) at |omega_e| = ``w`` [rad/s] in a following or quartering
+    sea: the branches of the transform (``waves.encounter_branches``) each with its own
+    wave forces, their spectra added (independent waves). A branch met with omega_e < 0
+    drives the loop at |omega_e| with the conjugate of its force gain, as the time domain
+    folds it (``waves.WaveComponents.series``). Returns (spectra, note)."""
+    c = condition
+    fn = waves.spectrum_function(c.spectrum)
+    hs, tp = c.significant_height, c.modal_period
+    br = waves.encounter_branches(w, lambda om: fn(om, hs, tp), c.speed, c.heading)
+    s_y = np.zeros(h.shape[:2])
+    note = None
+    for j, sign in enumerate(br.sign):
+        on = br.density[j] > 0
+        comps = SimpleNamespace(omega_e=sign * w, omega=br.omega[j], heading=c.heading,
+                                amplitude=on.astype(float))
+        f3, f5, note = force_gains(vessel, comps, c.speed_kn)
+        if sign < 0:
+            f3, f5 = np.conj(f3), np.conj(f5)
+        y = h[:, :, 0] * f3[:, None] + h[:, :, 1] * f5[:, None]
+        s_y += np.abs(y) ** 2 * br.density[j][:, None]
+    return s_y, note
+
+
 def forces_to_motions(vessel, omega_e):
     """Forces -> motions (eq. 8), [n_freq, 5, 2]: rows x3 [m], dx3 [m/s], x5 [rad],
     dx5 [rad/s], WVA [m/s^2] (eq. 14); columns per kN of heave force and per kN m of
@@ -430,11 +455,14 @@ def predict(vessel, condition, gains=None, pid=PIDStructure(), dt=None, n_freq=6
     if not loop.is_stable():
         raise ValueError(f"predict: the linear closed loop is unstable for gains {gains!r}")
     w = np.linspace(band[0], band[1], int(n_freq))
-    s_e = sea_spectrum(w, c, band)
-    f3, f5, note = wave_force_response(vessel, c.speed_kn, w, c.heading)
     h = loop.response(w)
-    y = h[:, :, 0] * f3[:, None] + h[:, :, 1] * f5[:, None]
-    s_y = np.abs(y) ** 2 * s_e[:, None]
+    if waves.is_one_to_one(c.speed, c.heading):
+        s_e = sea_spectrum(w, c, band)
+        f3, f5, note = wave_force_response(vessel, c.speed_kn, w, c.heading)
+        y = h[:, :, 0] * f3[:, None] + h[:, :, 1] * f5[:, None]
+        s_y = np.abs(y) ** 2 * s_e[:, None]
+    else:
+        s_y, note = _branched_response_spectrum(vessel, c, w, h)
     ms = np.trapezoid(s_y, w, axis=0)
     j_wva = loop.outputs.index("wva_ms2")
     s_wva = s_y[:, j_wva]

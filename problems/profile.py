@@ -6,8 +6,8 @@ Each entry of ``profile`` is one condition group::
     {"speed_kn": 30.0, "hs": 2.5, "tp": 8.0, "heading_deg": 150.0, "weight": 0.1}
 
 speed_kn [kn]; the sea as a sea state number ``ssn`` (4, 5, 6) or a significant height
-``hs`` [m] with a modal period ``tp`` [s]; heading_deg [deg] (180 = head seas,
-90-180); weight: the share of time at sea in that condition (any non-negative numbers:
+``hs`` [m] with a modal period ``tp`` [s]; heading_deg [deg] (0-360: 180 head seas,
+0 following, 90 and 270 beam seas); weight: the share of time at sea in that condition (any non-negative numbers:
 they are normalised to sum to 1). Every group is simulated on the problem's
 ``n_seeds`` wave realisations, and the objectives and constraints aggregate the groups
 by their weights (``optiride.objectives.aggregate``: the weighted mean is the expected
@@ -68,7 +68,7 @@ def check_profile(profile):
         else:
             raise ValueError(f"{where}: give the sea as ssn, or as hs [m] and tp [s]")
         entry["heading_deg"] = _number(dict(e, heading_deg=e.get("heading_deg", 180.0)),
-                                       "heading_deg", where, low=90.0, high=180.0)
+                                       "heading_deg", where, low=0.0, high=360.0)
         if "weight" not in e:
             raise ValueError(f"{where}: give its weight (share of time at sea)")
         entry["weight"] = _number(e, "weight", where, low=0.0)

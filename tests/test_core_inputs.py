@@ -93,9 +93,11 @@ def test_bad_n_jobs(sim, n_jobs):
     (dict(ssn=0), "sea state"),
     (dict(ssn="five"), "sea state"),
     (dict(ssn=4.7), "sea state"),            # not a sea state number: must not become SSN4
-    (dict(heading_deg=45.0), "heading_deg"),
-    (dict(heading_deg=200.0), "heading_deg"),
-    (dict(heading_deg=math.nan), "heading_deg"),
+    (dict(heading_deg=-1.0), r"SeaCondition\.heading_deg must be within 0-360 deg"),
+    (dict(heading_deg=360.5), r"SeaCondition\.heading_deg must be within 0-360 deg"),
+    (dict(heading_deg=math.nan), r"SeaCondition\.heading_deg must be a finite number"),
+    (dict(heading_deg=math.inf), r"SeaCondition\.heading_deg must be a finite number"),
+    (dict(heading_deg=30.0, method="shaping_filter"), r"SeaCondition\.method.*following"),
     (dict(ssn=None), "hs and tp"),
     (dict(ssn=None, hs=3.0), "hs and tp"),
     (dict(ssn=None, hs=-1.0, tp=10.0), "hs"),
@@ -143,7 +145,9 @@ def test_bad_condition_list(ferry, conds, match):
 
 
 def test_following_seas_are_not_invertible():
-    with pytest.raises(ValueError, match="following seas"):
+    """One omega_e is met by up to three wave frequencies in following seas: the single
+    inverse refuses and names the function that gives all of them."""
+    with pytest.raises(ValueError, match="following and quartering seas.*encounter_branches"):
         waves.wave_frequency(np.array([1.0]), 20.0, heading=0.0)
 
 

@@ -68,8 +68,11 @@ def test_study_file_equals_the_same_options(reference_run, tmp_path, capsys):
     (STUDY.replace('problem = "paper"', "") + "\n[[profile]]\nspeed_kn = 30\nhs = 2\nweight = 1\n",
      ["profile[0]: give the sea as ssn, or as hs [m] and tp [s]"]),
     (STUDY.replace('problem = "paper"', "")
-     + "\n[[profile]]\nspeed_kn = 30\nssn = 5\nheading_deg = 45\nweight = 1\n",
-     ["profile[0].heading_deg must be in [90, 180]"]),
+     + "\n[[profile]]\nspeed_kn = 30\nssn = 5\nheading_deg = 365\nweight = 1\n",
+     ["profile[0].heading_deg must be in [0, 360]"]),
+    (STUDY.replace('problem = "paper"', "")
+     + "\n[[profile]]\nspeed_kn = 30\nssn = 5\nheading_deg = nan\nweight = 1\n",
+     ["profile[0].heading_deg must be a finite number"]),
     (STUDY.replace("n_gen = 3", ""), ["budget: give n_gen"]),
     (STUDY.replace('problem = "paper"', 'problem = "fjord"'), ["unknown problem 'fjord'"]),
     (STUDY.replace("[0.01, 0.5]", "[0.5, 0.01]"), ["bound tf_kp_rad_per_ms2"]),

@@ -92,8 +92,14 @@ class StripTheoryFerry(Vessel):
                 r = strip.raos(self.strip_hull, knots_to_ms(speed_kn), [key[0]], omega[keep])
                 if len(self._force_memo) >= MEMO_SIZE:
                     self._force_memo.pop(next(iter(self._force_memo)))
-                self._force_memo[key] = (r.force[0, :, strip.DOFS.index("heave")] * N_PER_KN,
-                                         r.force[0, :, strip.DOFS.index("pitch")] * N_PER_KN)
+                # strip theory writes a wave that overtakes the ship (omega_e < 0) at
+                # |omega_e| on the conjugate wave; WaveComponents take the gain at the
+                # signed omega_e (its conjugate), and fold it back themselves
+                over = r.omega_e[0] < 0
+                f3 = r.force[0, :, strip.DOFS.index("heave")] * N_PER_KN
+                f5 = r.force[0, :, strip.DOFS.index("pitch")] * N_PER_KN
+                self._force_memo[key] = (np.where(over, np.conj(f3), f3),
+                                         np.where(over, np.conj(f5), f5))
             heave[keep], pitch[keep] = self._force_memo[key]
         return heave, pitch, "; ".join(self.strip_notes)
 

@@ -42,7 +42,7 @@ are normalised; the "mean" aggregation is then the expected value over the profi
     [[profile]]
     speed_kn = 40.0
     ssn = 5                            # or hs = 3.25 [m] and tp = 9.7 [s]
-    heading_deg = 180.0                # 180 = head seas (90-180)
+    heading_deg = 180.0                # 0-360: 180 head seas, 0 following
     weight = 0.6                       # share of time at sea
 
     [[profile]]
