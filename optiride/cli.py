@@ -238,7 +238,9 @@ def _roll_settings(p):
     r.add_argument("--signal", default="roll_rate", help="active PID on roll_rate or roll")
     r.add_argument("--roll-objective", default="rms", help="rms (roll angle) or lat-acc "
                    "(lateral acceleration at the passenger point)")
-    r.add_argument("--headings", default="90,150", help="headings [deg], comma-separated")
+    r.add_argument("--headings", default="90,150",
+                   help="headings [deg], comma-separated, each 0-360 (180 head seas, 90 beam "
+                        "seas from starboard, 0 following)")
     r.add_argument("--pitch-reference", default=None,
                    help="where the wing's pitch law takes theta0: mid-span (seed 001, the "
                         "system file's default) or local (each strip its own flow)")
@@ -551,6 +553,8 @@ def _roll_problem_from_args(a):
         heads = [float(h) for h in str(a.headings).split(",")]
     except ValueError:
         raise ValueError(f"--headings: {a.headings!r}, give degrees like 90,150") from None
+    if any(not 0.0 <= h <= 360.0 for h in heads):    # NaN fails too
+        raise ValueError(f"--headings: give headings within 0-360 deg, got {a.headings!r}")
     objectives = {"roll_objective": a.roll_objective, "aggregation": a.aggregation,
                   "max_angle_sat_frac": a.max_amp_limit, "max_rate_over_frac": a.max_rate_limit}
     return make_problem("roll", actuator=a.actuator, signal=a.signal, headings_deg=heads,

@@ -149,8 +149,11 @@ def wave_frequency(omega_e, speed, heading=np.pi):
 
 
 def encounter_jacobian(omega, speed, heading=np.pi):
-    """|d omega_e / d omega| = |1 - 2 omega U cos(beta) / g|."""
-    return np.abs(1.0 - 2.0 * np.asarray(omega) * speed * np.cos(heading) / G)
+    """|d omega_e / d omega| = |1 - 2 omega U cos(beta) / g| (1 in beam seas, within
+    ``BEAM_TOLERANCE``)."""
+    c = np.cos(heading)
+    c = np.where(np.abs(speed * c / G) < BEAM_TOLERANCE, 0.0, c)
+    return np.abs(1.0 - 2.0 * np.asarray(omega) * speed * c / G)
 
 
 #: Gauss-Legendre points per wave-frequency interval of an encounter cell.
@@ -162,8 +165,10 @@ def _branch_intervals(lo, hi, a):
     (lo >= 0), a = U cos(beta) / g > 0, on the three branches (rising to omega = 1/(2a);
     falling to 1/a; overtaking, omega_e < 0); empty intervals have start == end."""
     top = 1.0 / (4.0 * a)                     # the largest positive omega_e
-    lo_c, hi_c = np.minimum(lo, top), np.minimum(hi, top)
-    r_lo, r_hi = np.sqrt(1.0 - 4.0 * a * lo_c), np.sqrt(1.0 - 4.0 * a * hi_c)
+    # sqrt(1 - 4 a w), exactly 0 from the turning point on (1 - 4 a top rounds to +-1e-16,
+    # whose root would open a gap of 1e-8 / a rad/s between the two branches)
+    r_lo = np.where(lo >= top, 0.0, np.sqrt(np.maximum(0.0, 1.0 - 4.0 * a * lo)))
+    r_hi = np.where(hi >= top, 0.0, np.sqrt(np.maximum(0.0, 1.0 - 4.0 * a * hi)))
     start = np.stack([(1.0 - r_lo) / (2 * a), (1.0 + r_hi) / (2 * a),
                       (1.0 + np.sqrt(1.0 + 4.0 * a * lo)) / (2 * a)])
     end = np.stack([(1.0 - r_hi) / (2 * a), (1.0 + r_lo) / (2 * a),
@@ -242,7 +247,7 @@ def encounter_branches(omega_e, spectrum, speed, heading=np.pi, edges=None):
     reach = end > start
     top = 1.0 / (4.0 * a)
     wc = np.minimum(omega_e, top)
-    r = np.sqrt(1.0 - 4.0 * a * wc)
+    r = np.where(wc >= top, 0.0, np.sqrt(np.maximum(0.0, 1.0 - 4.0 * a * wc)))
     omega = np.stack([(1.0 - r) / (2 * a), (1.0 + r) / (2 * a),
                       (1.0 + np.sqrt(1.0 + 4.0 * a * omega_e)) / (2 * a)])
     omega = np.where(reach, omega, 0.0)

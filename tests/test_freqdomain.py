@@ -156,3 +156,31 @@ def test_time_domain_matches_frequency_domain_in_the_linear_limit(case):
         assert abs(tf_ms / pred["tf_angle_rms_rad"] ** 2 - 1) < 0.05
         # and the controller does something: 30 % less mean square than fixed actuators
         assert pred["wva_mean_square_m2s4"] < 0.7 * fd.predict(v, conds[0], dt=0.05)["wva_mean_square_m2s4"]
+
+
+@pytest.mark.parametrize("heading_deg", [0.0, 30.0])
+@pytest.mark.parametrize("case", ["ship alone", "moderate PID"])
+@pytest.mark.statistical
+def test_following_seas_time_domain_matches_the_branched_prediction(case, heading_deg):
+    """Following and quartering seas at 40 kn (the peak wave overtakes the ship): the
+    time domain folds each overtaking wave onto |omega_e| with its phase reversed and
+    adds the up to three branches met at one |omega_e| (``waves.WaveComponents``); the
+    frequency domain sums the branches' response spectra, each with its own forces and
+    the conjugate force gain where omega_e < 0 (``freqdomain.predict``). The linear
+    loop's mean square WVA agrees within 5 % and 4 standard errors of 8 x 1200 s
+    (measured within 0.3 %, standard error 0.5 %). The fold's phase matters: leaving the
+    conjugate out of the prediction lowers it by 44 % at both headings."""
+    v = _linear(default_vessel())
+    if case == "ship alone":
+        v, g = v.without_actuators(), np.zeros(7)
+    else:
+        g = np.array([0.05, 0.05, 0.005, 0.05, 0.05, 0.005, 0.0])
+    conds = [SeaCondition(40.0, 5, seed=s, duration_s=1200.0, heading_deg=heading_deg)
+             for s in range(8)]
+    res = BatchSimulator(v, conds, dt=0.05).run(g[None, :])
+    ms = res.metrics["wva_rms_ms2"][0] ** 2
+    mean, se = ms.mean(), ms.std(ddof=1) / math.sqrt(len(ms))
+    pred = fd.predict(v, conds[0], g, dt=0.05)
+    rel = mean / pred["wva_mean_square_m2s4"] - 1
+    assert se / mean < 0.01
+    assert abs(rel) < 0.05 and abs(rel) < 4 * se / mean
