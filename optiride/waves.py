@@ -101,8 +101,9 @@ def spectrum_function(name):
 # and are met from the other side, at |omega_e| with their phase's sign reversed
 # (Re A e^{i omega_e t} = Re conj(A) e^{i |omega_e| t}). Up to three wave frequencies
 # ("branches") are met at one |omega_e| <= 1/(4a), one above it; the encountered spectrum
-# folds their energies together (Price & Bishop, *Probabilistic Theory of Ship Dynamics*,
-# 1974, s. 6.7; Journee & Adegeest, SEAWAY theoretical manual, TU Delft report 1370, 2003).
+# folds their energies together, each branch keeping S d omega = S_e d omega_e
+# (MODEL_REFERENCE s2; Price & Bishop, *Probabilistic Theory of Ship Dynamics*, 1974, on
+# the encountered spectrum in following seas).
 
 #: |U cos(beta) / g| [s] below which the transform is taken as the identity (beam seas:
 #: cos 90 deg is 6e-17 in floating point).

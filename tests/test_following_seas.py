@@ -85,11 +85,11 @@ def test_encounter_spectrum_is_finite_and_keeps_the_variance(speed_kn, heading_d
 
 def test_the_ferrys_turning_point_is_inside_the_spectrum():
     """At 40 kn and 60 deg the wave frequency g / (2 U cos beta) = 0.477 rad/s, where
-    omega_e turns back, carries a spectral density of 0.25 of the peak's: the folding
+    omega_e turns back, carries a spectral density of 0.32 of the peak's: the folding
     matters for the ferry's own sea (not a tail effect)."""
     w_turn = G / (2 * knots_to_ms(40.0) * math.cos(math.radians(60.0)))
     assert w_turn == pytest.approx(0.4767, abs=1e-3)
-    assert spec(np.array([w_turn]))[0] > 0.2 * spec(np.array([WP]))[0]
+    assert spec(np.array([w_turn]))[0] > 0.3 * spec(np.array([WP]))[0]
 
 
 @pytest.mark.parametrize("speed_kn,heading_deg,omega_e", [(20.0, 0.0, 0.3), (40.0, 45.0, 0.15),
@@ -271,3 +271,13 @@ def test_a_heading_outside_0_360_is_refused_naming_the_field(heading):
 def test_every_heading_within_0_360_is_a_sea_condition(heading_deg):
     c = SeaCondition(40.0, 5, heading_deg=heading_deg)
     assert c.peak_encounter_frequency >= 0
+
+
+@pytest.mark.parametrize("value", ["400", "nan", "-5"])
+def test_the_roll_clis_headings_outside_0_360_are_refused_on_one_line(capsys, value):
+    from optiride.cli import main
+
+    assert main(["evaluate", "--problem", "roll", "--headings", value]) == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1
+    assert err.startswith("optiride: error: --headings: give headings within 0-360 deg")
