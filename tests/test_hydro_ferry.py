@@ -144,3 +144,32 @@ def test_run_on_strip_theory_from_the_command_line(tmp_path):
     assert any("strip theory" in a for a in record["approximations"])
     assert main(["run", "--resume", str(out), "--gens", "3"]) in (0, None)
     assert json.loads((out / "run.json").read_text())["n_gen"] == 3
+
+
+def test_following_seas_forces_are_strip_theorys_overtaking_convention():
+    """In following seas at 40 kn (20 deg) some waves overtake the ship: strip theory
+    writes their force at |omega_e| on the conjugate wave, F amp cos-form
+    Re F amp e^{i(|omega_e| t + s phase)} (s = sign(omega_e); the convention of
+    hydro.timedomain.random_phase_force, whose sea_at is checked against the physical
+    waves in test_hydro_loop). The ferry's heave force and pitch moment through
+    WaveComponents (gain at the signed omega_e, folded by the components) must be that
+    sum written out, component by component, from strip.raos's own forces."""
+    c = SeaCondition(40.0, 5, heading_deg=20.0)
+    ferry = strip_theory_ferry(default_vessel(), c, omega_freeze=1.0)
+    n, dt = 256, 0.25
+    comps = waves.random_phase_components(
+        lambda w: waves.bretschneider(w, 3.25, c.modal_period), c.speed, n, dt,
+        np.random.default_rng(1), c.heading)
+    assert comps.bin is not None and np.sum(comps.omega_e < 0) > 20
+    heave, pitch, _ = ferry.wave_force_gains(comps, 40.0)
+    r = strip.raos(load_hull("ferry110"), c.speed, [c.heading], comps.omega)
+    assert np.array_equal(np.sign(r.omega_e[0]), np.sign(comps.omega_e))
+    t = np.arange(n) * dt
+    s = np.sign(comps.omega_e)
+    amp, phase = np.abs(comps.amplitude), np.angle(comps.amplitude)
+    rot = np.exp(1j * (np.abs(comps.omega_e)[None, :] * t[:, None] + (s * phase)[None, :]))
+    for gain, dof in ((heave, "heave"), (pitch, "pitch")):
+        f = r.force[0, :, strip.DOFS.index(dof)] * 1e-3            # kN, kN m
+        direct = np.real(rot @ (f * amp))
+        np.testing.assert_allclose(comps.series(gain), direct, rtol=0,
+                                   atol=1e-9 * np.abs(direct).max())

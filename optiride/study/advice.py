@@ -59,7 +59,7 @@ def record_warnings(conditions, groups):
     if not short:
         return []
     periods, c, n = min(short, key=lambda t: t[0])
-    need = MIN_ENCOUNTER_PERIODS * 2 * math.pi / c.peak_encounter_frequency
+    need = MIN_ENCOUNTER_PERIODS * 2 * math.pi / max(c.peak_encounter_frequency, 1e-6)
     sea = f"SSN{c.ssn}" if c.ssn is not None else f"Hs {c.hs:g} m Tp {c.tp:g} s"
     n_groups = len(set(int(i) for i in groups))
     where = (f"{len(short)} of the {n_groups} condition groups; the shortest, " if n_groups > 1
