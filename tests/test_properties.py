@@ -221,9 +221,11 @@ def test_bad_transient(v):
 
 
 @settings(max_examples=30, deadline=None)
-@given(v=st.one_of(st.floats(max_value=90.0, exclude_max=True),
-                   st.floats(min_value=180.0, exclude_min=True), st.just(math.nan)))
-def test_heading_outside_90_180(v):
+@given(v=st.one_of(st.floats(max_value=0.0, exclude_max=True),
+                   st.floats(min_value=360.0, exclude_min=True), st.just(math.nan)))
+def test_heading_outside_0_360(v):
+    """Headings 0-360 deg (0 following seas, 180 head seas); outside, or not a number,
+    the field is named."""
     _raises_naming("heading_deg", heading_deg=v)
 
 
