@@ -407,15 +407,27 @@ def test_switching_one_physics_off_takes_away_its_own_parameters_and_lines(varia
     assert len(src_off) < len(src_full)
 
 
+def _switched(variant):
+    """The ferry's layout with its physics switched the other way from the default, in
+    two layouts (each a kernel to compile): "off", every optional physics of the T-foil
+    off and the flaps cavitating; "free_surface", the T-foil not cavitating and its lift
+    loss near the free surface on."""
+    full = vessel_layout(default_vessel())
+    if variant == "off":
+        off = _with_physics(full, "tfoil", stall=None, smith=False, orbital=False,
+                            section_fit=None, cavity_lift=False, emergence=None)
+        return _with_physics(off, "flaps", cavitates=True)
+    return _with_physics(full, "tfoil", cavitates=False, cavity_lift=False,
+                         emergence=(0.8, 1.6))
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("variant", ["stall_off", "emergence_off", "free_surface_on",
-                                     "cavity_lift_off", "orbital_off", "smith_off",
-                                     "section_fit_off", "tfoil_no_cavitation",
-                                     "flaps_cavitate"])
-def test_the_kernel_equals_the_reference_with_each_physics_switched(variants, variant):
-    """Each object is read by the kernel and the plain reference alike: with one physics
-    of an actuator switched, every metric agrees to 1e-9 (as tests/test_core_reference.py
-    holds the default ferry)."""
+@pytest.mark.parametrize("variant", ["off", "free_surface"])
+def test_the_kernel_equals_the_reference_with_each_physics_switched(variant):
+    """Each object is read by the kernel and the plain reference alike: with the
+    physics switched the other way (each one's off branch, or on where it is off by
+    default), every metric agrees to 1e-9 (as tests/test_core_reference.py holds the
+    default ferry, every physics at its default)."""
     from optiride import BatchSimulator
     from optiride.conditions import SeaCondition
     from optiride.loop import loop_from_condition
@@ -424,7 +436,7 @@ def test_the_kernel_equals_the_reference_with_each_physics_switched(variants, va
 
     sim = BatchSimulator(default_vessel(),
                          [SeaCondition(40, 5, seed=31, duration_s=40, transient_s=10)])
-    layout = variants[variant][0]
+    layout = _switched(variant)
     loop = loop_from_condition(layout, sim.prepared[0])
     g = np.zeros((3, len(layout.gain_names)))
     g[:, layout.gain_names.index("fl_mean_rad")] = np.radians(7.5)
