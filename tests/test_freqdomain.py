@@ -129,6 +129,29 @@ def _linear(vessel):
     return dataclasses.replace(vessel, actuators=tuple(lin(a) for a in vessel.actuators))
 
 
+def _linear_case(case):
+    """(vessel, gains [7]) of a linear-limit case: "ship alone" (no actuators) or
+    "moderate PID" (small PID gains on both actuators)."""
+    v = _linear(default_vessel())
+    if case == "ship alone":
+        return v.without_actuators(), np.zeros(7)
+    return v, np.array([0.05, 0.05, 0.005, 0.05, 0.05, 0.005, 0.0])
+
+
+def _mean_square_holds_the_prediction(v, g, conds, dt=0.05):
+    """The linear loop's mean square WVA over the records ``conds`` against the sampled
+    prediction (``freqdomain.predict``): within 5 % and 4 standard errors of the mean,
+    which must be under 1 %. Returns (the time-domain result, the prediction)."""
+    res = BatchSimulator(v, conds, dt=dt).run(g[None, :])
+    ms = res.metrics["wva_rms_ms2"][0] ** 2
+    mean, se = ms.mean(), ms.std(ddof=1) / math.sqrt(len(ms))
+    pred = fd.predict(v, conds[0], g, dt=dt)
+    rel = mean / pred["wva_mean_square_m2s4"] - 1
+    assert se / mean < 0.01
+    assert abs(rel) < 0.05 and abs(rel) < 4 * se / mean
+    return res, pred
+
+
 @pytest.mark.parametrize("case", ["ship alone", "moderate PID"])
 @pytest.mark.statistical
 def test_time_domain_matches_frequency_domain_in_the_linear_limit(case):
@@ -137,20 +160,9 @@ def test_time_domain_matches_frequency_domain_in_the_linear_limit(case):
     # from it only by the finite record: with 16 seeds x 1200 s the seed-to-seed standard
     # error of the mean is ~0.5 %; we require 5 % (the spec) and 4 standard errors.
     # The moderate PID moves the T-foil by ~4 deg rms (MODEL_REFERENCE s7 travel 15 deg).
-    v = _linear(default_vessel())
-    if case == "ship alone":
-        v, g = v.without_actuators(), np.zeros(7)
-    else:
-        g = np.array([0.05, 0.05, 0.005, 0.05, 0.05, 0.005, 0.0])
+    v, g = _linear_case(case)
     conds = [SeaCondition(40.0, 5, seed=s, duration_s=1200.0) for s in range(16)]
-    sim = BatchSimulator(v, conds, dt=0.05)
-    res = sim.run(g[None, :])
-    ms = res.metrics["wva_rms_ms2"][0] ** 2
-    mean, se = ms.mean(), ms.std(ddof=1) / math.sqrt(len(ms))
-    pred = fd.predict(v, conds[0], g, dt=0.05)
-    rel = mean / pred["wva_mean_square_m2s4"] - 1
-    assert se / mean < 0.01
-    assert abs(rel) < 0.05 and abs(rel) < 4 * se / mean
+    res, pred = _mean_square_holds_the_prediction(v, g, conds)
     if case == "moderate PID":
         tf_ms = (res.metrics["tf_angle_rms_rad"][0] ** 2).mean()
         assert abs(tf_ms / pred["tf_angle_rms_rad"] ** 2 - 1) < 0.05
@@ -170,17 +182,7 @@ def test_following_seas_time_domain_matches_the_branched_prediction(case, headin
     loop's mean square WVA agrees within 5 % and 4 standard errors of 8 x 1200 s
     (measured within 0.3 %, standard error 0.5 %). The fold's phase matters: leaving the
     conjugate out of the prediction lowers it by 44 % at both headings."""
-    v = _linear(default_vessel())
-    if case == "ship alone":
-        v, g = v.without_actuators(), np.zeros(7)
-    else:
-        g = np.array([0.05, 0.05, 0.005, 0.05, 0.05, 0.005, 0.0])
+    v, g = _linear_case(case)
     conds = [SeaCondition(40.0, 5, seed=s, duration_s=1200.0, heading_deg=heading_deg)
              for s in range(8)]
-    res = BatchSimulator(v, conds, dt=0.05).run(g[None, :])
-    ms = res.metrics["wva_rms_ms2"][0] ** 2
-    mean, se = ms.mean(), ms.std(ddof=1) / math.sqrt(len(ms))
-    pred = fd.predict(v, conds[0], g, dt=0.05)
-    rel = mean / pred["wva_mean_square_m2s4"] - 1
-    assert se / mean < 0.01
-    assert abs(rel) < 0.05 and abs(rel) < 4 * se / mean
+    _, pred = _mean_square_holds_the_prediction(v, g, conds)
