@@ -72,7 +72,7 @@ def test_encounter_spectrum_is_finite_and_keeps_the_variance(speed_kn, heading_d
     variance here, so the variance itself holds to 1e-4."""
     a = doppler(speed_kn, heading_deg)
     top = 1 / (4 * a)                                  # largest omega_e met from ahead
-    d = top / 400.0
+    d = top / 100.0                                    # 100 cells up to the turning point
     w = d * np.arange(0, int(300.0 / d) + 1)           # up to 300 rad/s; top on the grid
     assert np.min(np.abs(w - top)) < 1e-12 * top
     s_e = waves.encountered_spectrum(w, spec, knots_to_ms(speed_kn), math.radians(heading_deg))

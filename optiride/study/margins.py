@@ -225,7 +225,9 @@ def plot_loops(loops, path_bode, path_nyquist, labels=None, omega=OMEGA):
     fig, (ax_m, ax_p) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for tag, lf in loops.items():
         h = np.squeeze(lf(1j * omega))
-        ax_m.semilogx(omega, 20 * np.log10(np.abs(h)), label=labels.get(tag, tag))
+        with np.errstate(divide="ignore"):     # an idle loop (L = 0): -inf dB, not drawn
+            db = 20 * np.log10(np.abs(h))
+        ax_m.semilogx(omega, db, label=labels.get(tag, tag))
         ax_p.semilogx(omega, np.degrees(np.unwrap(np.angle(h))), label=labels.get(tag, tag))
     ax_m.axhline(0.0, color="k", lw=0.6)
     ax_p.axhline(-180.0, color="k", lw=0.6)
