@@ -16,8 +16,6 @@ moves the WVA by 1e-4 relative or more within a few steps.
 import importlib.util
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import control
@@ -111,12 +109,10 @@ REQUIRED = ("batch", "reference", "python_control", "batch_over_reference",
             "batch_over_python_control", "batch_1thread", "batch_1thread_cpu")
 
 
-@pytest.mark.subprocess
-def test_bench_script_quick_json():
-    proc = subprocess.run([sys.executable, str(BENCH / "bench_simulator.py"), "--quick", "--json"],
-                          capture_output=True, text=True, timeout=180)
-    assert proc.returncode == 0, proc.stderr
-    out = json.loads(proc.stdout)
+def test_bench_script_quick_json(capsys):
+    """``bench_simulator.py --quick --json``, through its ``main(argv)`` in-process."""
+    _load("bench_simulator").main(["--quick", "--json"])
+    out = json.loads(capsys.readouterr().out)
     for key in REQUIRED:
         assert isinstance(out[key], float) and math.isfinite(out[key]) and out[key] > 0, key
     assert out["python_control_equals_reference"]["equal"] is True
