@@ -7,6 +7,7 @@ reference fronts, and the cheapest setting as accurate as today's.
     python bench/bench_accuracy.py --json     # one JSON object on stdout
     python bench/bench_accuracy.py --quick    # test-sized (a few seconds of simulation)
     python bench/bench_accuracy.py --markdown # the table of docs/accuracy.md
+    python bench/bench_accuracy.py --save out.json; python bench/bench_accuracy.py --from out.json --markdown
 
 What is measured
 ----------------
@@ -65,11 +66,15 @@ cheapest setting in the table (every combination of ``DTS``, ``TRANSIENTS``,
 ``RECORDS`` and ``REALISATIONS``) whose error is at most today's on every objective of
 both problems (the constraints are reported, not required). The chosen setting is then
 measured directly on new seas (``best_check``): its measured bias beside the model's.
+Each setting also carries its smallest margin to today's error (``margin_over_tolerance``,
+in tolerances) and where it binds, with that bias estimate's own standard error: a
+margin below it is equality within what the measurement resolves.
 
 Which factor dominates (``error_budget``): today's error split into the step's bias
 ``|dt_bias|``, the transient's and record's bias ``|record_bias|`` and the sampling
-error ``2 SE`` (realisations and record length together: SE falls as
-1/sqrt(realisations x record)).
+error ``2 SE`` (the realisations, the record's length and its share of the
+synthesised period together), with the record x realisations that would bring the
+sampling error alone to the tolerance.
 
 The machine is shared: the load average is recorded; the numbers are statistics of
 the simulated seas and do not depend on it (only the bench's wall time does).
@@ -291,8 +296,10 @@ def setting_error(meas, dt, T, D, k):
         tol = tolerance(name, meas["truth"][:, q])
         ratio = err[:, q] / np.maximum(tol, 1e-300)
         w = int(np.argmax(ratio))
+        bias_se = np.hypot(meas["dt_bias"][dt][1][w, q], rs["bias_se"][w, q])
         out[name] = {"error": float(err[w, q]), "error_over_tolerance": float(ratio[w]),
-                     "bias": float(bias[w, q]), "se": float(se[w, q]),
+                     "bias": float(bias[w, q]), "bias_se": float(bias_se), "se": float(se[w, q]),
+                     "bias_se_over_tolerance": float(bias_se / max(tol[w], 1e-300)),
                      "worst_member": int(meas["solutions"][w])}
     return out
 
@@ -315,8 +322,13 @@ def candidates_table(measures):
             e = setting_error(m, dt, T, D, k)
             row["error"][p] = e
             for name in objectives_of(m):
-                if e[name]["error_over_tolerance"] > today[p][name]["error_over_tolerance"]:
+                margin = today[p][name]["error_over_tolerance"] - e[name]["error_over_tolerance"]
+                if margin < 0:
                     row["qualifies"] = False
+                if "margin_over_tolerance" not in row or margin < row["margin_over_tolerance"]:
+                    row["margin_over_tolerance"] = margin
+                    row["binding"] = {"problem": p, "objective": name,
+                                      "bias_se_over_tolerance": e[name]["bias_se_over_tolerance"]}
         first = next(iter(measures))
         row["cost_over_today"] = row["candidate_steps"][first] / setting_cost(
             measures[first]["n_groups"], TODAY["dt_s"], TODAY["transient_s"],
@@ -345,7 +357,7 @@ def error_budget(meas):
         parts["dominant"] = max(("dt", "transient_and_record_bias", "sampling_2se"),
                                 key=lambda k: parts[k])
         if parts["dominant"] == "sampling_2se":
-            parts["dominant"] = "record length x realisations (sampling error)"
+            parts["dominant"] = "sampling (realisations, record, the record's share of the sea's period)"
         parts["record_s_x_realisations_for_tolerance"] = float(
             (2.0 * rs["sd1"][w, q] / tol[w]) ** 2 * TODAY["record_s"]) if tol[w] > 0 else None
         out[name] = parts
@@ -440,7 +452,8 @@ def run(opts, log=print):
             checks[p], _ = best_check(m["folder"], m, best, opts)
     best_desc = None if best is None else {k: best[k] for k in
                                            ("dt_s", "transient_s", "record_s", "realisations",
-                                            "candidate_steps", "cost_over_today")}
+                                            "candidate_steps", "cost_over_today",
+                                            "margin_over_tolerance", "binding")}
     return to_json(measures, rows, today, best_desc, speedup, checks, opts,
                    time.perf_counter() - t0, load0, os.getloadavg()[0])
 
@@ -454,29 +467,38 @@ def report(out):
             lines.append(f"  {n:24s} today: dt {b['dt']:.3g}  T/D bias {b['transient_and_record_bias']:.3g}"
                          f" (se {b['transient_and_record_bias_se']:.2g})  2SE {b['sampling_2se']:.3g}"
                          f"  tol {b['tolerance']:.3g}  -> {b['dominant']}")
-    lines.append(f"\n{markdown_table(out, limit=12)}")
+    lines.append(f"\n{markdown_table(out)}")
     lines.append(f"elapsed {out['elapsed_s']} s, load {out['load_average_1min']}")
     return "\n".join(lines)
 
 
-def markdown_table(out, limit=None):
-    """The candidates table as Markdown: cost and error / tolerance per objective."""
+def markdown_table(out):
+    """The candidates table as Markdown, in objective error over tolerance: today's
+    setting, each factor moved alone from it, the cheapest setting at today's error or
+    less, and the three cheapest settings (the JSON holds every setting)."""
     probs = list(out["problems"])
     objs = {p: [n for n in out["problems"][p]["quantities"] if n not in CONSTRAINTS] for p in probs}
-    head = ["dt [s]", "transient [s]", "record [s]", "realisations", "cost / today"]
-    head += [f"{p} {n}" for p in probs for n in objs[p]] + ["<= today"]
+    head = ["dt [s]", "transient [s]", "record [s]", "realisations", "candidate-steps / today"]
+    head += [f"{p} {n}" for p in probs for n in objs[p]] + ["error <= today"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    key = ("dt_s", "transient_s", "record_s", "realisations")
+    today = tuple(TODAY[k if k != "record_s" else "record_s"] for k in key)
+
+    def moved_alone(r):
+        return sum(r[k] != v for k, v in zip(key, today)) <= 1
+
     rows = out["candidates"]
-    today = [r for r in rows if all(r[k] == v for k, v in (("dt_s", TODAY["dt_s"]),
-             ("transient_s", TODAY["transient_s"]), ("record_s", TODAY["record_s"]),
-             ("realisations", TODAY["realisations"])))]
-    chosen = [r for r in rows if r["qualifies"]][: (limit or len(rows))]
-    shown = chosen if limit else rows
-    for r in sorted({id(r): r for r in shown + today}.values(), key=lambda r: r["cost_over_today"]):
+    pick = [r for r in rows if moved_alone(r)] + [r for r in rows if r["qualifies"]][:1] + rows[:3]
+    seen = {}
+    for r in pick:
+        seen[tuple(r[k] for k in key)] = r
+    for r in sorted(seen.values(), key=lambda r: (r["cost_over_today"], r["dt_s"])):
         cells = [f"{r['dt_s']:g}", f"{r['transient_s']:g}", f"{r['record_s']:g}",
                  str(r["realisations"]), f"{r['cost_over_today']:.3f}"]
-        cells += [f"{r['error'][p][n]['error_over_tolerance']:.2f}" for p in probs for n in objs[p]]
+        cells += [f"{r['error'][p][n]['error_over_tolerance']:.1f}" for p in probs for n in objs[p]]
         cells.append("yes" if r["qualifies"] else "no")
+        if tuple(r[k] for k in key) == today:
+            cells = [f"**{c}**" for c in cells]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -504,6 +526,8 @@ def parse(argv=None):
                          "many times fewer realisations")
     ap.add_argument("--record-divisor", type=int, default=4,
                     help="the same for the realisations of each (transient, record)")
+    ap.add_argument("--from", dest="from_file",
+                    help="report (or --markdown) a JSON this script saved, without measuring")
     ap.add_argument("--no-check", action="store_true", help="skip the best setting's direct check")
     opts = ap.parse_args(argv)
     if opts.quick:
@@ -515,7 +539,7 @@ def parse(argv=None):
 def main(argv=None):
     opts = parse(argv)
     log = (lambda s: print(s, file=sys.stderr)) if (opts.json or opts.markdown) else print
-    out = run(opts, log)
+    out = json.loads(Path(opts.from_file).read_text()) if opts.from_file else run(opts, log)
     text = json.dumps(out, indent=1)
     if opts.save:
         Path(opts.save).write_text(text + "\n")
