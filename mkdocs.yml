@@ -25,6 +25,7 @@ nav:
       - Roll stabilisation: roll.md
   - The batch simulator: simulator.md
   - Performance: performance.md
+  - Accuracy: accuracy.md
   - Tests: testing.md
   - Package map: modules.md
   - API reference: api.md
