@@ -67,8 +67,9 @@ cheapest setting in the table (every combination of ``DTS``, ``TRANSIENTS``,
 both problems (the constraints are reported, not required). The chosen setting is then
 measured directly on new seas (``best_check``): its measured bias beside the model's.
 Each setting also carries its smallest margin to today's error (``margin_over_tolerance``,
-in tolerances) and where it binds, with that bias estimate's own standard error: a
-margin below it is equality within what the measurement resolves.
+in tolerances) and where it binds (``binding``), and the objective whose margin is the
+smallest in units of its bias estimate's own standard error (``least_resolved``): a
+margin below that standard error is equality within what the measurement resolves.
 
 Which factor dominates (``error_budget``): today's error split into the step's bias
 ``|dt_bias|``, the transient's and record's bias ``|record_bias|`` and the sampling
@@ -101,8 +102,9 @@ DTS = (0.00625, 0.0125, 0.025, 0.05, 0.1)
 TRANSIENTS = (25.0, 50.0, 100.0)
 RECORDS = (150.0, 300.0, 600.0)
 REALISATIONS = (1, 2, 4)
-#: Today's setting (``optiride.simulate.DEFAULT_DT``, ``problems.base`` defaults, the
-#: CLI's ``--seeds`` default).
+#: Today's setting, the speed-up's baseline: the defaults when this was measured
+#: (``optiride.simulate.DEFAULT_DT``, ``problems.base``'s transient and record, the
+#: CLI's ``--seeds``), kept here so that the comparison stays with them.
 TODAY = {"dt_s": 0.025, "transient_s": 100.0, "record_s": 600.0, "realisations": 2}
 #: The truth: the finest step on a long record [s].
 DT_TRUTH = 0.00625
@@ -205,7 +207,7 @@ class Records:
         p = self.template
         F, G = obj.evaluate(m, d, p._cached_layout(), p.settings, groups,
                             getattr(p, "group_weights", None))
-        return np.column_stack([F, G[:, 1:]])
+        return np.column_stack([F, G[:, 1:3]])     # the amplitude and rate limits
 
     def singles(self):
         """(R, M, Q): each realisation's objectives alone."""
@@ -325,10 +327,16 @@ def candidates_table(measures):
                 margin = today[p][name]["error_over_tolerance"] - e[name]["error_over_tolerance"]
                 if margin < 0:
                     row["qualifies"] = False
+                res_se = e[name]["bias_se_over_tolerance"]
+                where = {"problem": p, "objective": name, "margin_over_tolerance": margin,
+                         "bias_se_over_tolerance": res_se}
                 if "margin_over_tolerance" not in row or margin < row["margin_over_tolerance"]:
                     row["margin_over_tolerance"] = margin
-                    row["binding"] = {"problem": p, "objective": name,
-                                      "bias_se_over_tolerance": e[name]["bias_se_over_tolerance"]}
+                    row["binding"] = where
+                if "least_resolved" not in row or margin / max(res_se, 1e-300) < \
+                        row["least_resolved"]["margin_over_tolerance"] / max(
+                            row["least_resolved"]["bias_se_over_tolerance"], 1e-300):
+                    row["least_resolved"] = where
         first = next(iter(measures))
         row["cost_over_today"] = row["candidate_steps"][first] / setting_cost(
             measures[first]["n_groups"], TODAY["dt_s"], TODAY["transient_s"],
@@ -453,7 +461,7 @@ def run(opts, log=print):
     best_desc = None if best is None else {k: best[k] for k in
                                            ("dt_s", "transient_s", "record_s", "realisations",
                                             "candidate_steps", "cost_over_today",
-                                            "margin_over_tolerance", "binding")}
+                                            "margin_over_tolerance", "binding", "least_resolved")}
     return to_json(measures, rows, today, best_desc, speedup, checks, opts,
                    time.perf_counter() - t0, load0, os.getloadavg()[0])
 
