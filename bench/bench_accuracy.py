@@ -3,7 +3,7 @@ against a fine, long truth and its standard error, as functions of the time step
 transient, the record length and the realisations per condition, for the members of the
 reference fronts, and the cheapest setting as accurate as today's.
 
-    python bench/bench_accuracy.py            # report (about 2-4 min on 2 cores)
+    python bench/bench_accuracy.py            # report (3-7 min on 2 cores at load 3-5)
     python bench/bench_accuracy.py --json     # one JSON object on stdout
     python bench/bench_accuracy.py --quick    # test-sized (a few seconds of simulation)
     python bench/bench_accuracy.py --markdown # the table of docs/accuracy.md
@@ -227,7 +227,8 @@ def setting_cost(n_groups, dt, transient, record, k):
 
 # -- measurement of one problem ----------------------------------------------------------
 def measure_problem(folder, opts, log):
-    """Every measured statistic of one reference front (a dict, arrays as lists)."""
+    """Every measured statistic of one reference front: a dict of (members, quantities)
+    arrays (truth, biases, spreads) and the counts of realisations behind them."""
     config, solutions, gains = load_front(folder, opts.members)
     n_groups = len(config["groups"])
     grid_like = n_groups > 1
