@@ -11,15 +11,17 @@ reference fronts, and the cheapest setting as accurate as today's.
 
 What is measured
 ----------------
-Fronts: ``results/paper-reference`` and ``results/grid-reference`` (``--fronts``): their
-``run.json`` gives the problem's configuration, their ``front.csv`` the members. ``--members``
-feasible members, evenly spaced along the front in its first objective (both ends
-included), are evaluated by the problem's own objective function
-(``optiride.objectives.evaluate`` on the problem's layout and settings, the search
-kernel's metrics) with only the sea settings changed: ``dt_s``, ``transient_s``,
+Fronts: ``results/paper-reference`` and ``results/grid-reference`` (``--fronts``; the
+roll problem's ``results/roll-reference`` can be added, but its conditions take about
+0.8 s each to prepare, so it is measured on fewer seas, see docs/accuracy.md): their
+``run.json`` gives the problem's configuration, their ``front.csv`` the members.
+``--members`` feasible members, evenly spaced along the front in its first objective
+(both ends included), are evaluated by the problem's own ``score`` (the search kernel's
+metrics where the problem has one), rebuilt from the run's configuration by
+``problem_from_config`` with only the sea settings changed: ``dt_s``, ``transient_s``,
 ``duration_s`` (the record), ``n_seeds`` (the realisations per condition) and the wave
 seeds, which start at ``SEED_BASE`` (disjoint from every run's and validation's). The
-objectives and the two limit constraints (time fractions) are reported.
+objectives and the limit constraints (time fractions) are reported.
 
 A setting is (dt, transient, record, realisations); its candidate-steps are what one
 candidate costs: conditions x realisations x (transient + record) / dt. Today's is
@@ -59,12 +61,16 @@ scored record a smaller part of it.
 Error (per objective, per member): ``|bias| + 2 SE`` (the error a single evaluation
 makes at about 95 % confidence, against the truth); a setting's error is that of its
 worst member, in the objective's units and over its tolerance (``TOLERANCES``:
-0.05 MSI points, 0.005 in a time fraction, 2 % of the member's value for effort).
+0.05 MSI points, 0.005 in a time fraction (the cavitating fraction and every limit
+constraint), 2 % of the member's value for any other objective: effort, and the roll
+problem's three).
 
 ``speedup_at_equal_error``: the candidate-steps of today's setting over those of the
 cheapest setting in the table (every combination of ``DTS``, ``TRANSIENTS``,
 ``RECORDS`` and ``REALISATIONS``) whose error is at most today's on every objective of
-both problems (the constraints are reported, not required). The chosen setting is then
+both problems (``--speedup-over``; the constraints are reported, not required). A
+front of another problem is measured at the settings its reference run was made
+with (its ``today``) and reported beside, outside the speed-up. The chosen setting is then
 measured directly on new seas (``best_check``): its measured bias beside the model's.
 Each setting also carries its smallest margin to today's error (``margin_over_tolerance``,
 in tolerances) and where it binds (``binding``), and the objective whose margin is the
@@ -85,12 +91,14 @@ from __future__ import annotations
 
 import argparse
 import csv
+import inspect
 import itertools
 import json
 import math
 import os
 import sys
 import time
+import types
 from pathlib import Path
 
 import numpy as np
@@ -115,10 +123,10 @@ SEED_BASE = 10_000
 #: Tolerance per quantity: ("abs", value in its unit) or ("rel", fraction of |truth|).
 #: MSI and time fractions: the tolerances of the accuracy target (0.05 MSI points,
 #: 0.005 in a fraction); effort: 2 % of the member's value (proposed here).
-TOLERANCES = {"msi_pct": ("abs", 0.05), "msdv_ms15": ("rel", 0.02),
-              "cavitation_frac": ("abs", 0.005), "effort_frac": ("rel", 0.02),
-              "amp_limit_frac_excess": ("abs", 0.005), "rate_limit_frac_excess": ("abs", 0.005)}
-CONSTRAINTS = ("amp_limit_frac_excess", "rate_limit_frac_excess")
+#: Any other quantity: a constraint (a time fraction less its allowance) 0.005, an
+#: objective 2 % of the member's value (``DEFAULT_TOLERANCES``).
+TOLERANCES = {"msi_pct": ("abs", 0.05), "cavitation_frac": ("abs", 0.005)}
+DEFAULT_TOLERANCES = {"constraint": ("abs", 0.005), "objective": ("rel", 0.02)}
 #: Largest (conditions x steps) prepared at once (memory of the prepared seas).
 CHUNK_CONDITION_STEPS = 4_000_000
 
@@ -145,24 +153,37 @@ def load_front(folder, n_members):
 
 def build_problem(config, **sea):
     """The problem of a run's ``config`` with the sea settings ``sea`` (n_seeds,
-    wave_seed, dt_s, transient_s, duration_s) replaced; every other setting kept."""
-    from optiride.problems import PROBLEMS
+    wave_seed, dt_s, transient_s, duration_s) replaced, every other setting kept; rebuilt
+    by ``problem_from_config``, which refuses a configuration the current model does not
+    reproduce (another vessel, changed code)."""
+    from optiride.problems import problem_from_config
 
-    kwargs = {k: config[k] for k in ("heading_deg", "spectrum", "sea_method", "objectives",
-                                     "hv_reference", "vessel_file")}
-    for key in ("controllers", "strip_hull", "max_sensitivity_peak"):
-        if key in config:
-            kwargs[key] = config[key]
-    if "design" in config:
-        kwargs["design"] = [tuple(d) for d in config["design"]]
-    kwargs["bounds"] = {k: tuple(v) for k, v in config["bounds"].items()}
-    kwargs.update(sea)
-    return PROBLEMS[config["problem"]]._from_kwargs(config, kwargs, -1)
+    config = dict(config)
+    config.update({k: (int(v) if k in ("n_seeds", "wave_seed") else float(v))
+                   for k, v in sea.items()})
+    return problem_from_config(config, n_jobs=-1)
+
+
+def constraint_names(problem):
+    """The problem's constraints but divergence (the limit fractions, each less its
+    allowed fraction)."""
+    import importlib
+
+    from optiride import objectives as obj
+
+    names = getattr(problem, "constraint_names", None) or getattr(
+        importlib.import_module(type(problem).__module__), "CONSTRAINT_NAMES", obj.CONSTRAINT_NAMES)
+    return tuple(names)[1:]
 
 
 def quantity_names(problem):
-    """The objectives' names (front.csv's without ``obj_``) and the two limit constraints."""
-    return tuple(c[len("obj_"):] for c in problem.settings.objective_columns()) + CONSTRAINTS
+    """The objectives' names (front.csv's without ``obj_``) and the limit constraints."""
+    return tuple(c[len("obj_"):] for c in problem.settings.objective_columns()) + \
+        constraint_names(problem)
+
+
+def is_constraint(name):
+    return name.endswith("_excess")
 
 
 # -- simulation -------------------------------------------------------------------------
@@ -172,17 +193,21 @@ class Records:
 
     def __init__(self, config, gains, dt, transient, record, first_seed, n_real):
         self.config, self.dt, self.transient, self.record = config, dt, transient, record
+        self.gains = np.asarray(gains, dtype=float)
         n_steps = int(round((transient + record) / dt))
         parts, div, self.template = [], [], None
         seed = first_seed
+        n_groups = len(build_problem(config, n_seeds=1, wave_seed=first_seed, dt_s=dt,
+                                     transient_s=transient, duration_s=record).conditions)
         while seed < first_seed + n_real:
-            n_groups = len(config["groups"]) if "groups" in config else 1
-            per_chunk = max(1, CHUNK_CONDITION_STEPS // (n_steps * max(1, n_groups)))
+            per_chunk = max(1, CHUNK_CONDITION_STEPS // (n_steps * n_groups))
             n = min(per_chunk, first_seed + n_real - seed)
             p = build_problem(config, n_seeds=n, wave_seed=seed, dt_s=dt,
                               transient_s=transient, duration_s=record)
-            res = p.simulate(gains, search=True)
-            G = len(p.groups)
+            # the search kernel where the problem has one (the objectives' metrics only)
+            search = {"search": True} if "search" in inspect.signature(p.simulate).parameters else {}
+            res = p.simulate(gains, **search)
+            G = n_groups
             parts.append({k: np.asarray(v).reshape(len(gains), G, n) for k, v in res.metrics.items()})
             div.append(np.asarray(res.diverged).reshape(len(gains), G, n))
             if self.template is None:
@@ -196,18 +221,20 @@ class Records:
 
     def score(self, idx):
         """(M, Q): the problem's objectives and limit constraints on realisations ``idx``
-        (the problem's own ``objectives.evaluate``, its layout and settings)."""
-        from optiride import objectives as obj
-
+        (the problem's own ``score``, on those records of each condition group)."""
         idx = np.asarray(idx, dtype=int)
         M = self.diverged.shape[0]
-        m = {k: v[:, :, idx].reshape(M, -1) for k, v in self.metrics.items()}
-        d = self.diverged[:, :, idx].reshape(M, -1)
-        groups = np.repeat(np.arange(self.n_groups), len(idx))
+        result = types.SimpleNamespace(
+            metrics={k: v[:, :, idx].reshape(M, -1) for k, v in self.metrics.items()},
+            diverged=self.diverged[:, :, idx].reshape(M, -1), gains=self.gains)
         p = self.template
-        F, G = obj.evaluate(m, d, p._cached_layout(), p.settings, groups,
-                            getattr(p, "group_weights", None))
-        return np.column_stack([F, G[:, 1:3]])     # the amplitude and rate limits
+        kept = p.group_index
+        p.group_index = np.repeat(np.arange(self.n_groups), len(idx))
+        try:
+            F, G, _ = p.score(result)
+        finally:
+            p.group_index = kept
+        return np.column_stack([F, G[:, 1:1 + len(constraint_names(p))]])
 
     def singles(self):
         """(R, M, Q): each realisation's objectives alone."""
@@ -226,15 +253,29 @@ def setting_cost(n_groups, dt, transient, record, k):
 
 
 # -- measurement of one problem ----------------------------------------------------------
+def today_of(config, opts):
+    """The setting a front's measurement is compared at: ``TODAY`` for the problems of
+    the speed-up (``--speedup-over``), else the settings its reference run was made with."""
+    if config["problem"] in opts.speedup_over:
+        return dict(TODAY)
+    return {"dt_s": float(config["dt_s"]), "transient_s": float(config["transient_s"]),
+            "record_s": float(config["duration_s"]), "realisations": int(config["n_seeds"])}
+
+
 def measure_problem(folder, opts, log):
     """Every measured statistic of one reference front: a dict of (members, quantities)
     arrays (truth, biases, spreads) and the counts of realisations behind them."""
     config, solutions, gains = load_front(folder, opts.members)
-    n_groups = len(config["groups"])
-    grid_like = n_groups > 1
-    truth_records = opts.truth_records // (opts.grid_divisor if grid_like else 1)
-    n_rec = max(4, opts.records // (opts.record_divisor if grid_like else 1))
-    n_dt = max(4, opts.dt_records // (opts.grid_divisor if grid_like else 1))
+    n_groups = len(build_problem(config, n_seeds=1, wave_seed=SEED_BASE, dt_s=DT_BASE,
+                                 transient_s=10.0, duration_s=50.0).conditions)
+    # a realisation of several condition groups averages them, so it varies less
+    truth_records = opts.truth_records // min(opts.grid_divisor, n_groups)
+    n_rec = max(4, opts.records // min(opts.record_divisor, n_groups))
+    n_dt = max(4, opts.dt_records // min(opts.grid_divisor, n_groups))
+    today = today_of(config, opts)
+    dts = tuple(sorted(set(DTS) | {today["dt_s"]}))
+    transients = tuple(sorted(set(TRANSIENTS) | {today["transient_s"]}))
+    records = tuple(sorted(set(RECORDS) | {today["record_s"]}))
     t0, steps = time.perf_counter(), 0
 
     # level 0 and the dt sweep on the long records (the first n_dt seeds are paired)
@@ -243,7 +284,7 @@ def measure_problem(folder, opts, log):
     names = quantity_names(long_base.template)
     base_single = long_base.singles()                         # (R, M, Q)
     dt_single = {}
-    for dt in DTS:
+    for dt in dts:
         if dt == DT_BASE:
             dt_single[dt] = base_single[:n_dt]
             continue
@@ -252,7 +293,7 @@ def measure_problem(folder, opts, log):
         dt_single[dt] = rec.singles()
     log(f"  {Path(folder).name}: dt sweep and long records done ({time.perf_counter() - t0:.0f} s)")
     fine = dt_single[DT_TRUTH]
-    dt_bias = {dt: mean_se(dt_single[dt] - fine) for dt in DTS}
+    dt_bias = {dt: mean_se(dt_single[dt] - fine) for dt in dts}
     ref_mean, ref_se = mean_se(base_single)
     truth = ref_mean - dt_bias[DT_BASE][0]
     truth_se = np.hypot(ref_se, dt_bias[DT_BASE][1])
@@ -264,7 +305,7 @@ def measure_problem(folder, opts, log):
     # transient x record at dt 0.025 on independent seas
     record_stats = {}
     seed = SEED_BASE + 100_000
-    for T, D in itertools.product(TRANSIENTS, RECORDS):
+    for T, D in itertools.product(transients, records):
         rec = Records(config, gains, DT_BASE, T, D, seed, n_rec)
         seed += 100_000
         steps += rec.candidate_steps
@@ -278,13 +319,15 @@ def measure_problem(folder, opts, log):
             "truth": truth, "truth_se": truth_se, "dt_bias": dt_bias,
             "record_stats": record_stats, "ref_mean": ref_mean, "ref_se": ref_se,
             "truth_records": truth_records, "dt_records": n_dt, "records": n_rec,
+            "today": today,
             "objective_mean_over_realisations_max_dev": linear_dev,
             "candidate_steps_measured": steps, "seconds": time.perf_counter() - t0}
 
 
 def tolerance(name, truth):
     """(M,) tolerance of quantity ``name`` for members whose truth is ``truth``."""
-    kind, v = TOLERANCES[name]
+    kind, v = TOLERANCES.get(name) or DEFAULT_TOLERANCES[
+        "constraint" if is_constraint(name) else "objective"]
     return np.full_like(truth, v) if kind == "abs" else v * np.abs(truth)
 
 
@@ -308,7 +351,7 @@ def setting_error(meas, dt, T, D, k):
 
 
 def objectives_of(meas):
-    return [n for n in meas["names"] if n not in CONSTRAINTS]
+    return [n for n in meas["names"] if not is_constraint(n)]
 
 
 def candidates_table(measures):
@@ -316,6 +359,8 @@ def candidates_table(measures):
     is at most today's on every objective of every problem."""
     today = {p: setting_error(m, TODAY["dt_s"], TODAY["transient_s"], TODAY["record_s"],
                               TODAY["realisations"]) for p, m in measures.items()}
+    if not measures:
+        return [], today
     rows = []
     for dt, T, D, k in itertools.product(DTS, TRANSIENTS, RECORDS, REALISATIONS):
         row = {"dt_s": dt, "transient_s": T, "record_s": D, "realisations": k,
@@ -350,11 +395,12 @@ def candidates_table(measures):
 def error_budget(meas):
     """Today's error per objective split into the step's bias, the transient's and
     record's bias and the sampling error (2 SE), at the worst member, and the largest."""
-    rs = meas["record_stats"][(TODAY["transient_s"], TODAY["record_s"])]
-    db = np.abs(meas["dt_bias"][TODAY["dt_s"]][0])
+    today = meas["today"]
+    rs = meas["record_stats"][(today["transient_s"], today["record_s"])]
+    db = np.abs(meas["dt_bias"][today["dt_s"]][0])
     rb = np.abs(rs["bias"])
     rb_se = rs["bias_se"]
-    se2 = 2.0 * rs["sd1"] / math.sqrt(TODAY["realisations"])
+    se2 = 2.0 * rs["sd1"] / math.sqrt(today["realisations"])
     out = {}
     for q, name in enumerate(meas["names"]):
         tol = tolerance(name, meas["truth"][:, q])
@@ -368,14 +414,14 @@ def error_budget(meas):
         if parts["dominant"] == "sampling_2se":
             parts["dominant"] = "sampling (realisations, record, the record's share of the sea's period)"
         parts["record_s_x_realisations_for_tolerance"] = float(
-            (2.0 * rs["sd1"][w, q] / tol[w]) ** 2 * TODAY["record_s"]) if tol[w] > 0 else None
+            (2.0 * rs["sd1"][w, q] / tol[w]) ** 2 * today["record_s"]) if tol[w] > 0 else None
         out[name] = parts
     return out
 
 
 def best_check(folder, meas, best, opts):
     """The chosen setting measured directly on new seas: its bias beside the model's."""
-    n_rec = max(4, opts.records // (opts.record_divisor if meas["n_groups"] > 1 else 1))
+    n_rec = max(4, opts.records // min(opts.record_divisor, meas["n_groups"]))
     rec = Records(meas["config"], meas["gains"], best["dt_s"], best["transient_s"],
                   best["record_s"], SEED_BASE + 5_000_000, n_rec)
     s = rec.singles()
@@ -417,9 +463,14 @@ def to_json(measures, rows, today, best, speedup, checks, opts, elapsed, load0, 
                                               for q, n in enumerate(m["names"])}
                             for (T, D), r in m["record_stats"].items()},
             "objective_mean_over_realisations_max_dev": m["objective_mean_over_realisations_max_dev"],
-            "today_error": today[p], "error_budget": error_budget(m),
-            "candidate_steps_today": setting_cost(m["n_groups"], TODAY["dt_s"], TODAY["transient_s"],
-                                                  TODAY["record_s"], TODAY["realisations"]),
+            "error_budget": error_budget(m),
+            "today": m["today"],
+            "today_error": setting_error(m, m["today"]["dt_s"], m["today"]["transient_s"],
+                                         m["today"]["record_s"], m["today"]["realisations"]),
+            "candidate_steps_today": setting_cost(m["n_groups"], m["today"]["dt_s"],
+                                                  m["today"]["transient_s"],
+                                                  m["today"]["record_s"],
+                                                  m["today"]["realisations"]),
             "candidate_steps_measured": m["candidate_steps_measured"],
             "seconds": round(m["seconds"], 1),
         }
@@ -433,7 +484,8 @@ def to_json(measures, rows, today, best, speedup, checks, opts, elapsed, load0, 
                             "(same-sea) mean difference dt 0.00625 s - 0.025 s"},
         "error_definition": "|bias| + 2 SE, worst front member; SE = single-realisation "
                             "sd / sqrt(realisations); bias = dt_bias + record_bias",
-        "tolerances": {k: {"kind": v[0], "value": v[1]} for k, v in TOLERANCES.items()},
+        "tolerances": {k: {"kind": v[0], "value": v[1]}
+                       for k, v in {**TOLERANCES, **DEFAULT_TOLERANCES}.items()},
         "problems": probs,
         "candidates": rows,
         "quick": bool(opts.quick), "members": opts.members,
@@ -452,12 +504,13 @@ def run(opts, log=print):
             folder = ROOT / folder
         m = measure_problem(folder, opts, log)
         measures[m["problem"]] = m
-    rows, today = candidates_table(measures)
+    compared = {p: m for p, m in measures.items() if p in opts.speedup_over}
+    rows, today = candidates_table(compared)
     best = next((r for r in rows if r["qualifies"]), None)
     speedup = None if best is None else round(1.0 / best["cost_over_today"], 3)
     checks = {}
     if best is not None and not opts.no_check:
-        for p, m in measures.items():
+        for p, m in compared.items():
             checks[p], _ = best_check(m["folder"], m, best, opts)
     best_desc = None if best is None else {k: best[k] for k in
                                            ("dt_s", "transient_s", "record_s", "realisations",
@@ -485,8 +538,8 @@ def markdown_table(out):
     """The candidates table as Markdown, in objective error over tolerance: today's
     setting, each factor moved alone from it, the cheapest setting at today's error or
     less, and the three cheapest settings (the JSON holds every setting)."""
-    probs = list(out["problems"])
-    objs = {p: [n for n in out["problems"][p]["quantities"] if n not in CONSTRAINTS] for p in probs}
+    probs = list(out["candidates"][0]["error"]) if out["candidates"] else []
+    objs = {p: [n for n in out["problems"][p]["quantities"] if not is_constraint(n)] for p in probs}
     head = ["dt [s]", "transient [s]", "record [s]", "realisations", "candidate-steps / today"]
     head += [f"{p} {n}" for p in probs for n in objs[p]] + ["error <= today"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -521,6 +574,10 @@ def parse(argv=None):
     ap.add_argument("--quick", action="store_true", help="test-sized run")
     ap.add_argument("--fronts", nargs="+",
                     default=["results/paper-reference", "results/grid-reference"])
+    ap.add_argument("--speedup-over", nargs="+", default=["paper", "grid"],
+                    help="the problems whose every objective the speed-up's setting must "
+                         "match today's error on (the others are measured at their "
+                         "reference run's own settings)")
     ap.add_argument("--members", type=int, default=5, help="front members per problem")
     ap.add_argument("--truth-records", type=int, default=1024,
                     help="long realisations of the truth (one condition's problem; the "

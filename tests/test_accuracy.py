@@ -84,7 +84,7 @@ def bias_over_tolerance(bench, front, dt):
     truth = singles(bench, front, DT_FINE).mean(axis=0)
     out = {}
     for q, name in enumerate(names(bench, front)):
-        if name in bench.CONSTRAINTS:
+        if bench.is_constraint(name):
             continue
         out[name] = float(np.max(np.abs(b[:, q]) / bench.tolerance(name, truth[:, q])))
     return out
