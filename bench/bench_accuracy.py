@@ -490,8 +490,24 @@ def to_json(measures, rows, today, best, speedup, checks, opts, elapsed, load0, 
         "candidates": rows,
         "quick": bool(opts.quick), "members": opts.members,
         "elapsed_s": round(elapsed, 1),
+        "git_revision": git_revision(),
         "load_average_1min": {"start": load0, "end": load1},
     }
+
+
+def git_revision():
+    """The checkout's commit and whether its tree differs from it (None outside git)."""
+    import subprocess
+
+    try:
+        rev = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
+                             text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "bench", "optiride",
+                                "problems"], cwd=ROOT, capture_output=True, text=True,
+                               timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return {"commit": rev or None, "modified": bool(dirty)} if rev else None
 
 
 def run(opts, log=print):
