@@ -15,8 +15,6 @@ from __future__ import annotations
 import importlib.util
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -151,15 +149,13 @@ def test_short_record_exceeds_tolerance(bench, front):
     assert np.all(sd > 0.05), sd
 
 
-@pytest.mark.subprocess
-def test_bench_quick_json(tmp_path):
-    """``bench_accuracy.py --quick --json`` reports the speed-up at equal error, the
-    candidates table over every setting, and today's setting in it."""
-    proc = subprocess.run([sys.executable, str(ROOT / "bench" / "bench_accuracy.py"), "--quick",
-                           "--json", "--no-check"], capture_output=True, text=True, timeout=900,
-                          cwd=ROOT)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    out = json.loads(proc.stdout)
+def test_bench_quick_json(bench, capsys):
+    """``bench_accuracy.py --quick --json`` (its ``main(argv)``, in-process) reports the
+    speed-up at equal error, the candidates table over every setting, and today's
+    setting in it."""
+    bench.main(["--quick", "--json", "--no-check", "--fronts",
+                str(ROOT / "results" / "paper-reference"), str(ROOT / "results" / "grid-reference")])
+    out = json.loads(capsys.readouterr().out)
     assert set(out["problems"]) == {"paper", "grid"}
     assert len(out["candidates"]) == 5 * 3 * 3 * 3
     today = [r for r in out["candidates"] if (r["dt_s"], r["transient_s"], r["record_s"],
