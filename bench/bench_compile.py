@@ -92,7 +92,7 @@ class _Threaded:
         from optiride import kernel_threads
 
         if self.ptr is None:
-            self.ptr = kernel_threads.step_address(
+            self.ptr = kernel_threads._StepPointer(  # noqa: SLF001
                 self.step, numba.void(*(numba.typeof(a) for a in args)))
         t0 = time.perf_counter()
         self.wrappers["fn"](self.ptr, *args)

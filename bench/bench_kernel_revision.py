@@ -17,9 +17,14 @@ same inputs:
   sea arrays): ``default_over_old`` and ``cavity_lift_cost`` (its time over the
   cavity-lift-off kernel's, minus one).
 
-Rounds are interleaved and the best wall time of each kernel is kept; the old kernel is
-timed twice under two labels (``old_over_old_again``), which shows in the same run how
-far two timings of one kernel differ on the machine as it is.
+Every kernel is compiled in this process (empty numba and kernel caches: a kernel
+loaded from numba's on-disk cache ran 3-6 % slower than the same source compiled in the
+process, which a cached side against a compiled one would time instead of the code).
+Rounds are interleaved and the best wall time of each kernel is kept. Two controls show,
+in the same run, what the ratio of identical code is: the old kernel timed twice under
+two labels (``old_over_old_again``: the machine's noise) and today's source compiled a
+second time as a module of another name (``new_over_new_twin``: two compilations of one
+text, whose machine code lands at other addresses, differ by a few per cent).
 
     python bench/bench_kernel_revision.py [--revision REV] [--rounds N] [--json]
 
@@ -30,6 +35,7 @@ and the calibration an effective area.
 from __future__ import annotations
 
 import argparse
+import copy
 import dataclasses
 import importlib
 import io
@@ -108,6 +114,7 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
     import numba
 
     from optiride import BatchSimulator, SeaCondition, default_vessel, kernel, metrics
+    from optiride.kernel_threads import ThreadedKernel
     from optiride.loopset import single_stack
 
     old = import_revision(revision, tempfile.mkdtemp(prefix="optiride-revision-"))
@@ -148,13 +155,21 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
     # the emitted source, the package's name aside
     sources = {"old": old_kernel.generate_source(old_loop.layout, False).replace(
         "optiride_old", "optiride"), "new": kernel.generate_source(kernels["new"].layout, False)}
-    # the noise floor: the old kernel timed a second time under another label
+    # the noise floor: the old kernel timed a second time under another label, and
+    # today's source compiled a second time as a module of another name (a separate
+    # compilation of the same text: what code placement alone does)
     kernels["old_again"] = kernels["old"]
+    twin = copy.copy(kernels["new"])
+    twin.fn = ThreadedKernel(kernel.import_generated(
+        kernel.generate_source(twin.layout, False), "optiride_kernel_revision_twin").step_tasks)
+    kernels["new_twin"] = twin
     first = {k: kern.call() for k, kern in kernels.items() if k != "old_again"}
     common = [k for k in first["old"] if k in first["new"]]
-    same = all(np.array_equal(first["old"][k], first["new"][k]) for k in common)
+    same = all(np.array_equal(first["old"][k], first[t][k]) for k in common
+               for t in ("new", "new_twin"))
     best = dict.fromkeys(kernels, float("inf"))
-    order = ("old", "new", "default", "old_again", "old_again", "default", "new", "old")
+    order = ("old", "new", "default", "new_twin", "old_again", "old_again", "new_twin",
+             "default", "new", "old")
     for _ in range(rounds):
         for label in order:
             time.sleep(0.03)
@@ -170,6 +185,7 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
             "default_over_old": rate["default"] / rate["old"],
             "cavity_lift_cost": best["default"] / best["new"] - 1.0,
             "old_over_old_again": rate["old"] / rate["old_again"],
+            "new_over_new_twin": rate["new"] / rate["new_twin"],
             "same_bits": bool(same), "same_source": sources["old"] == sources["new"], "accumulators_compared": len(common),
             "accumulators_new_only": [k for k in first["new"] if k not in first["old"]],
             "rounds": rounds,
@@ -177,6 +193,11 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
 
 
 def main(argv=None):
+    # every kernel compiled in this process: a kernel loaded from numba's on-disk cache
+    # ran 3-6 % slower than the same source compiled here, so a cached side against a
+    # compiled one would time that, not the code (numba reads this before its import)
+    for var, prefix in (("NUMBA_CACHE_DIR", "numba-"), ("OPTIRIDE_KERNEL_CACHE", "kernels-")):
+        os.environ[var] = tempfile.mkdtemp(prefix=f"optiride-revision-{prefix}")
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--revision", default=REVISION, help="the earlier revision (git)")
     ap.add_argument("--rounds", type=int, default=20)
@@ -193,7 +214,8 @@ def main(argv=None):
           f"same source: {r['same_source']}\n"
           f"today's default (cavity lift) {r['default']:.4g}  ratio "
           f"{r['default_over_old']:.3f}  (cavity lift costs {100 * r['cavity_lift_cost']:.1f} %)\n"
-          f"the old kernel against itself: {r['old_over_old_again']:.3f}; "
+          f"the old kernel against itself: {r['old_over_old_again']:.3f}; today's against "
+          f"its second compilation: {r['new_over_new_twin']:.3f}; "
           f"{r['threads']} threads, load {r['load_average_1min']:.1f}")
 
 

@@ -11,63 +11,89 @@ layout on the AMD EPYC machine (``bench/bench_compile.py``, README "Compile time
 Through the pointer, the threads, their schedule (each thread a contiguous block of
 tasks) and the bits are the same.
 
-The pointer goes in as a plain integer (the address of the step loop's C entry point,
-taken once in Python by ``_get_wrapper_address``) and is called from native code by
-``_call_step``, an intrinsic that emits the indirect call. Numba's own first-class
-function argument would do the same call, but it unboxes the function object on
-every call by calling back into Python (unpickling the signature, then
-``_get_wrapper_address``); a stop signal whose Python handler raises
-(``study.signals.StopSignals`` turns SIGTERM into ``RunStopped``) could run inside that
-callback, and numba then lost the handler's exception and failed with an unrelated
-``TypeError`` (``_get_wrapper_address() missing 1 required positional argument:
-'sig'``). Unboxing an integer runs no Python.
+Numba unboxes the pointer object on every call by calling back into Python (it
+unpickles the signature, then calls ``_get_wrapper_address``). A stop signal whose
+Python handler raises (``study.signals.StopSignals`` turns SIGTERM into
+``RunStopped``) could run inside that callback; numba then lost the handler's exception
+and failed with an unrelated ``TypeError`` (``_get_wrapper_address() missing 1 required
+positional argument: 'sig'``: the failed unpickle ended the callback's argument list).
+So, in the main thread, the stop signals that have a Python handler are deferred while
+a kernel runs (``deferred_stop_signals``): recorded, and handed to their handler when
+the call has returned. A compiled call never ran Python handlers before it returned
+anyway, so no stop comes later than it did.
 """
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
+
 import numba
-from llvmlite import ir
 from numba import types
-from numba.core.extending import intrinsic
 from numba.experimental.function_type import _get_wrapper_address
 
 
-@intrinsic
-def _call_step(typingctx, address, gains, P, force_out, force_mid, eta, wvel, head,
-               n_transient, acc_out, diverged_out, hist, tasks):
-    """Call the C entry point at ``address`` (an integer) with the step loop's twelve
-    arguments, as numba calls a first-class function's C entry point: every argument
-    by its native value type, nothing returned."""
-    args = (gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out,
-            diverged_out, hist, tasks)
-    sig = types.void(address, *args)
-
-    def codegen(context, builder, signature, llargs):
-        fnty = ir.FunctionType(context.get_value_type(types.void),
-                               [context.get_value_type(t) for t in signature.args[1:]])
-        fn = builder.inttoptr(llargs[0], fnty.as_pointer())
-        builder.call(fn, llargs[1:])
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-def _over_tasks(address, gains, P, force_out, force_mid, eta, wvel, head, n_transient,
+def _over_tasks(step, gains, P, force_out, force_mid, eta, wvel, head, n_transient,
                 acc_out, diverged_out, hist, tasks):
     for c in numba.prange(tasks.shape[0]):
-        _call_step(address, gains, P, force_out, force_mid, eta, wvel, head, n_transient,
-                   acc_out, diverged_out, hist, tasks[c:c + 1])
+        step(gains, P, force_out, force_mid, eta, wvel, head, n_transient, acc_out,
+             diverged_out, hist, tasks[c:c + 1])
 
 
 #: The threads over the tasks (compiled once per argument types, kept in numba's cache).
 over_tasks = numba.njit(parallel=True, cache=True)(_over_tasks)
 
 
-def step_address(step, signature):
-    """The address [int] of the C entry point of the compiled step loop ``step`` (a
-    numba dispatcher) for ``signature``, compiling it (or loading it from numba's cache)
-    if needed. Valid while ``step`` is alive."""
-    return _get_wrapper_address(step, signature)
+#: The signals a run turns into a stop (``optiride.study.signals.STOP_SIGNALS``).
+DEFERRED_SIGNALS = tuple(getattr(signal, n) for n in ("SIGINT", "SIGTERM", "SIGHUP")
+                         if hasattr(signal, n))
+
+
+@contextlib.contextmanager
+def deferred_stop_signals():
+    """Within the block, the stop signals (``DEFERRED_SIGNALS``) that have a Python
+    handler only are recorded; on leaving it the handlers are put back and each
+    recorded signal is handed to its handler, in order (what it raises is raised
+    here). Signals left to the system (default or ignored) are not touched, and outside
+    the main thread (where no Python handler runs) it does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught, old = [], {}
+    for s in DEFERRED_SIGNALS:
+        handler = signal.getsignal(s)
+        if callable(handler):
+            old[s] = signal.signal(s, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        raised = None
+        for s in caught:                  # every one handed over; the first raise wins
+            try:
+                old[s](s, None)
+            except BaseException as exc:  # noqa: BLE001 - re-raised below
+                raised = raised or exc
+        if raised is not None:
+            raise raised
+
+
+class _StepPointer:
+    """A compiled step loop as numba's first-class function of one ``signature``: typed
+    ``FunctionType(signature)`` (``_numba_type_``) and passed to ``over_tasks`` as its
+    C entry point's address (``__wrapper_address__``), so that ``over_tasks`` is
+    compiled for the signature, not for the loop."""
+
+    __slots__ = ("_numba_type_", "_address")
+
+    def __init__(self, step, signature):
+        self._numba_type_ = types.FunctionType(signature)
+        self._address = _get_wrapper_address(step, signature)   # compiles step if needed
+
+    def __wrapper_address__(self):
+        return self._address
 
 
 class ThreadedKernel:
@@ -76,11 +102,11 @@ class ThreadedKernel:
     dispatcher; compiled, or loaded from its cache, for the arguments' types on first
     use)."""
 
-    __slots__ = ("step", "_addresses")
+    __slots__ = ("step", "_pointers")
 
     def __init__(self, step):
         self.step = step
-        self._addresses = {}
+        self._pointers = {}
 
     def __call__(self, *args):
         # what numba's type of each array depends on: dtype, dimensions, layout, whether
@@ -88,11 +114,12 @@ class ThreadedKernel:
         # aligned
         key = tuple((a.dtype.num, a.ndim, a.flags.c_contiguous, a.flags.f_contiguous,
                      a.flags.writeable, a.flags.aligned) for a in args)
-        address = self._addresses.get(key)
-        if address is None:
-            address = step_address(self.step, numba.void(*(numba.typeof(a) for a in args)))
-            self._addresses[key] = address
-        over_tasks(address, *args)
+        ptr = self._pointers.get(key)
+        if ptr is None:
+            ptr = _StepPointer(self.step, numba.void(*(numba.typeof(a) for a in args)))
+            self._pointers[key] = ptr
+        with deferred_stop_signals():
+            over_tasks(ptr, *args)
 
 
-__all__ = ["ThreadedKernel", "over_tasks", "step_address"]
+__all__ = ["DEFERRED_SIGNALS", "ThreadedKernel", "deferred_stop_signals", "over_tasks"]

@@ -240,47 +240,56 @@ def test_one_threads_wrapper_serves_every_layout(paper, loop):
 
 
 
-def test_a_kernel_call_runs_no_python_a_signal_handler_could_interrupt(loop):
-    """Inside a kernel call no Python function runs (traced with ``sys.setprofile``):
-    numba's first-class function argument called back into Python on every call
-    (``_numba_unpickle``, then ``_get_wrapper_address``), where a stop signal's raising
-    handler could run and numba replaced its ``RunStopped`` by a ``TypeError`` (seen
-    once in a run's validation under SIGTERM). The step loop's address goes in as an
-    integer instead (``kernel_threads._call_step``)."""
+def test_a_stop_signal_inside_numbas_callback_stops_the_call_cleanly(loop):
+    """numba unboxes the kernel's function pointer by calling back into Python
+    (``_numba_unpickle``, then ``_get_wrapper_address``). A SIGTERM whose handler raises
+    (``StopSignals``: ``RunStopped``) used to run inside that callback when it unpickled
+    the signature, and numba replaced the ``RunStopped`` by ``TypeError:
+    _get_wrapper_address() missing 1 required positional argument: 'sig'`` (seen in a
+    run's validation under SIGTERM). Here the signal is sent exactly there (traced with
+    ``sys.setprofile``, the unpickle made cold): the call completes, its accumulators
+    are those of an undisturbed call, and then ``RunStopped`` is raised."""
+    import os
+    import signal
     import sys
 
-    from optiride import kernel_threads
+    from numba.core import serialize
+
+    from optiride import kernel
     from optiride.loopset import single_stack
     from optiride.simulate import run_stack
+    from optiride.study.signals import RunStopped, StopSignals
 
     stack = single_stack(loop)
     g = np.zeros((8, 7))
-    run_stack(stack, g)                                    # compiled / loaded first
-    entered = []
+    g[:, 6] = 0.1
+    want = run_stack(stack, g)[0]                          # compiled / loaded first
+    fn = kernel.get_kernel(stack.layout, False)
+    n_acc = len(kernel.accumulators(stack.layout.metrics))
+    acc = np.zeros((1, 8, n_acc))
+    args = [g, *stack.inputs("f64"), stack.n_transient, acc, np.zeros((1, 8), dtype=np.bool_),
+            np.zeros((1, 1, 1, 1)), kernel.task_table(8, 1, 2, vector=kernel.vector_lanes("f64"))]
+    sent, memo = [], dict(serialize._unpickled_memo)      # noqa: SLF001
 
     def trace(frame, event, arg):
-        if event == "call":
-            entered.append(frame.f_code.co_name)
+        if event == "call" and frame.f_code.co_name == "_numba_unpickle" and not sent:
+            sent.append(True)
+            serialize._unpickled_memo.clear()              # noqa: SLF001 - a cold unpickle
+            os.kill(os.getpid(), signal.SIGTERM)
 
-    real = kernel_threads.over_tasks
-    inside = []
-
-    def traced_over_tasks(*args):
-        sys.setprofile(trace)
-        try:
-            real(*args)
-        finally:
-            sys.setprofile(None)
-        inside.extend(entered)
-
-    kernel_threads.over_tasks = traced_over_tasks
     try:
-        run_stack(stack, g)
+        with StopSignals(), pytest.raises(RunStopped) as stopped:
+            sys.setprofile(trace)
+            try:
+                fn(*args)
+            finally:
+                sys.setprofile(None)
     finally:
-        kernel_threads.over_tasks = real
-    assert inside, "the kernel was not called through kernel_threads.over_tasks"
-    # numba reports the compiled function's own entry; nothing else may run
-    assert set(inside) <= {"_over_tasks"}, sorted(set(inside))
+        serialize._unpickled_memo.update(memo)            # noqa: SLF001
+    assert sent, "numba's callback was not reached"
+    assert stopped.value.signame == "SIGTERM"
+    np.testing.assert_array_equal(acc, want)              # the call ran to its end
+
 
 # -- single precision ------------------------------------------------------------
 def _f32_error_ok(F64, F32, n_record):
