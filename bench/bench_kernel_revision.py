@@ -18,8 +18,9 @@ same inputs:
   cavity-lift-off kernel's, minus one).
 
 Every kernel is compiled in this process (empty numba and kernel caches: a kernel
-loaded from numba's on-disk cache ran 3-6 % slower than the same source compiled in the
-process, which a cached side against a compiled one would time instead of the code).
+loaded from numba's on-disk cache ran up to about 6 % slower than the same source
+compiled in the process, which a cached side against a compiled one would time instead
+of the code).
 Rounds are interleaved and the best wall time of each kernel is kept. Two controls show,
 in the same run, what the ratio of identical code is: the old kernel timed twice under
 two labels (``old_over_old_again``: the machine's noise) and today's source compiled a
@@ -194,8 +195,8 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
 
 def main(argv=None):
     # every kernel compiled in this process: a kernel loaded from numba's on-disk cache
-    # ran 3-6 % slower than the same source compiled here, so a cached side against a
-    # compiled one would time that, not the code (numba reads this before its import)
+    # ran up to ~6 % slower than the same source compiled here, so a cached side against
+    # a compiled one would time that, not the code (numba reads this before its import)
     for var, prefix in (("NUMBA_CACHE_DIR", "numba-"), ("OPTIRIDE_KERNEL_CACHE", "kernels-")):
         os.environ[var] = tempfile.mkdtemp(prefix=f"optiride-revision-{prefix}")
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
