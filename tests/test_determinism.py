@@ -67,13 +67,13 @@ def _repeat(tmp_path, algorithm, seed, repeats):
 @pytest.mark.subprocess
 @pytest.mark.parametrize("algorithm", ALGORITHMS)
 def test_repeated_runs_give_one_front(tmp_path, algorithm):
-    """Two repeats of each algorithm on three seeds (18 processes of about 1.5 s: the
-    suite's share; the ten repeats are the slow test below): one front each.
+    """Two repeats of each algorithm, each in its own process, on seed 6 (6 processes of
+    about 1.5 s: what a process adds, fresh OS entropy and its own kernel cache load;
+    the three seeds are the ten in-process repeats below): one front each.
     (At these sizes pymoo's NSGA-III tournament drew fresh entropy but its ties did not
     change the front: the entropy test above and the next test are the ones that failed
     without ``optiride.study.tournament``.)"""
-    for seed in SEEDS:
-        assert len(_repeat(tmp_path, algorithm, seed, 2)) == 1, (algorithm, seed)
+    assert len(_repeat(tmp_path, algorithm, 6, 2)) == 1, algorithm
 
 
 @pytest.mark.subprocess

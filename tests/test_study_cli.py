@@ -61,21 +61,25 @@ def test_end_to_end_run_writes_every_file_without_nan(finished_run):
     assert "gen" in (finished_run / "run.log").read_text()
 
 
-def test_inspect_and_export_from_the_command_line(finished_run, tmp_path):
-    proc = cli("inspect", finished_run)
-    assert proc.returncode == 0, proc.stderr
-    assert "knee" in proc.stdout and "uncontrolled" in proc.stdout and "hypervolume" in proc.stdout
+def test_inspect_and_export_from_the_command_line(finished_run, tmp_path, capsys):
+    """inspect and export of the shim's run, through ``optiride.cli.main(argv)``
+    in-process (the shim itself is the run's own process above)."""
+    from optiride.cli import main
+
+    assert main(["inspect", str(finished_run)]) == 0
+    out_text = capsys.readouterr().out
+    assert "knee" in out_text and "uncontrolled" in out_text and "hypervolume" in out_text
     for name in ("front", "tradeoff", "hypervolume", "histories_knee", "fig22_knee"):
         assert (finished_run / "plots" / f"{name}.png").stat().st_size > 1000
     out = tmp_path / "ctl.toml"
-    proc = cli("export", finished_run, "--pick", "asf", "--weights", "1,2,3", "--format", "toml",
-               "--sample-rate-hz", 100, "-o", out)
-    assert proc.returncode == 0, proc.stderr
+    assert main(["export", str(finished_run), "--pick", "asf", "--weights", "1,2,3",
+                 "--format", "toml", "--sample-rate-hz", "100", "-o", str(out)]) == 0
     rec = tomllib.loads(out.read_text())
     assert rec["controller"]["sample_rate_hz"] == 100.0
     assert len(rec["controller"]["tfoil"]["discrete_tf_z"]["den"]) >= 1
-    proc = cli("export", finished_run, "--pick", "knee")
-    assert proc.returncode == 0 and json.loads(proc.stdout)["pick"] == "knee"
+    capsys.readouterr()
+    assert main(["export", str(finished_run), "--pick", "knee"]) == 0
+    assert json.loads(capsys.readouterr().out)["pick"] == "knee"
 
 
 def test_error_cases_exit_cleanly(tmp_path, finished_run):
