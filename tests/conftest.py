@@ -9,7 +9,9 @@ subprocess, dask, browser or statistical is also slow, so that the fast subset i
 `python -m pytest -m "not slow"`.
 """
 
+import importlib.util
 import math
+from pathlib import Path
 
 import pytest
 
@@ -27,6 +29,22 @@ def pytest_collection_modifyitems(config, items):
         if any(item.get_closest_marker(kind) for kind in SLOW_KINDS) \
                 and not item.get_closest_marker("slow"):
             item.add_marker(pytest.mark.slow)
+
+
+def _load_script(path, name=None):
+    path = Path(path)
+    spec = importlib.util.spec_from_file_location(name or path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="session")
+def load_script():
+    """``load_script(path, name=None)``: the Python file at ``path`` (a bench, example or
+    docs script, outside the package) imported as a module of ``name`` (default: the
+    file's stem), so a test can call its functions and its ``main(argv)`` in-process."""
+    return _load_script
 
 
 @pytest.fixture(scope="session")

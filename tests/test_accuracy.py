@@ -12,7 +12,6 @@ time fraction, 2 % of a member's effort: ``bench_accuracy.TOLERANCES``).
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -31,16 +30,9 @@ TRANSIENT_S, RECORD_S, N_SEAS = 50.0, 300.0, 2
 pytestmark = pytest.mark.slow
 
 
-def _load_bench():
-    spec = importlib.util.spec_from_file_location("bench_accuracy", ROOT / "bench" / "bench_accuracy.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
-def bench():
-    return _load_bench()
+def bench(load_script):
+    return load_script(ROOT / "bench" / "bench_accuracy.py")
 
 
 @pytest.fixture(scope="module")

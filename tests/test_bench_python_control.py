@@ -13,7 +13,6 @@ applied in another order, the held wave force taken at t_k instead of t_k + dt/2
 moves the WVA by 1e-4 relative or more within a few steps.
 """
 
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -37,16 +36,9 @@ GAINS = np.array([0.3, 0.5, 0.03, 0.3, 0.5, 0.03, math.radians(7.5)])
 SEA = SeaCondition(40.0, 5, seed=3, duration_s=15.0, transient_s=5.0)
 
 
-def _load(name):
-    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCH / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
-def pcl():
-    return _load("python_control_loop")
+def pcl(load_script):
+    return load_script(BENCH / "python_control_loop.py", "bench_python_control_loop")
 
 
 @pytest.fixture(scope="module")
@@ -109,9 +101,9 @@ REQUIRED = ("batch", "reference", "python_control", "batch_over_reference",
             "batch_over_python_control", "batch_1thread", "batch_1thread_cpu")
 
 
-def test_bench_script_quick_json(capsys):
+def test_bench_script_quick_json(capsys, load_script):
     """``bench_simulator.py --quick --json``, through its ``main(argv)`` in-process."""
-    _load("bench_simulator").main(["--quick", "--json"])
+    load_script(BENCH / "bench_simulator.py", "bench_bench_simulator").main(["--quick", "--json"])
     out = json.loads(capsys.readouterr().out)
     for key in REQUIRED:
         assert isinstance(out[key], float) and math.isfinite(out[key]) and out[key] > 0, key

@@ -1,7 +1,6 @@
 """examples/bow_distance_sensitivity.py: the vessel it builds at each bow distance, and a
 short run of the script (2 seas x 60 s) that writes its JSON and table."""
 
-import importlib.util
 import json
 from pathlib import Path
 
@@ -13,11 +12,8 @@ SCRIPT = Path(__file__).resolve().parents[1] / "examples" / "bow_distance_sensit
 
 
 @pytest.fixture(scope="module")
-def script():
-    spec = importlib.util.spec_from_file_location("bow_distance_sensitivity", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def script(load_script):
+    return load_script(SCRIPT)
 
 
 def test_the_vessel_at_each_distance(script):

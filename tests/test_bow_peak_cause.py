@@ -5,7 +5,6 @@ couplings and eq. 10 as printed, recalibrated, the stern end leads 2.45 against 
 a Froude-Krylov estimate on a box hull is 19-33 deg from eq. 10 negated and about 150 deg
 from eq. 10 as printed."""
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -15,11 +14,8 @@ SCRIPT = Path(__file__).resolve().parents[1] / "examples" / "bow_peak_cause.py"
 
 
 @pytest.fixture(scope="module")
-def script():
-    spec = importlib.util.spec_from_file_location("bow_peak_cause", SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+def script(load_script):
+    return load_script(SCRIPT)
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,6 @@ tiny: almost every error is raised before anything is simulated.
 """
 
 import hashlib
-import importlib.util
 import os
 import resource
 import shutil
@@ -292,14 +291,8 @@ def test_damaged_front_is_refused_by_export_and_inspect(ws):
     assert digest(folder) == before
 
 
-def _load_cli_module():
-    spec = importlib.util.spec_from_file_location("run_pareto_cli", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-def test_a_full_disk_is_refused_before_anything_runs(tmp_path, monkeypatch, capsys):
+def test_a_full_disk_is_refused_before_anything_runs(tmp_path, monkeypatch, capsys,
+                                                     load_script):
     """The free-space check at start (in-process: the disk is reported nearly full)."""
     import optiride.study.run as run_module
     from optiride.study.results import estimate_run_bytes
@@ -307,7 +300,7 @@ def test_a_full_disk_is_refused_before_anything_runs(tmp_path, monkeypatch, caps
     usage = shutil.disk_usage(tmp_path)
     monkeypatch.setattr(run_module.shutil, "disk_usage",
                         lambda path: usage._replace(free=500_000))
-    main = _load_cli_module().main
+    main = load_script(SCRIPT, "run_pareto_cli").main
     assert main(["--out", str(tmp_path / "run"), "--gens", "1", *TINY]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "0.5 MB free" in err[0] and "needs about" in err[0]

@@ -57,14 +57,9 @@ def test_the_section_reader_reads_sections():
     assert _sections("No sections here.") == set()
 
 
-def test_the_command_reference_page_is_current():
+def test_the_command_reference_page_is_current(load_script):
     """docs/cli.md is what ``python docs/gen_cli.py`` writes from the parsers now (run
     it after changing an option)."""
-    import importlib.util
-
-    path = API_PAGE.parent / "gen_cli.py"
-    spec = importlib.util.spec_from_file_location("gen_cli", path)
-    gen = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(gen)
+    gen = load_script(API_PAGE.parent / "gen_cli.py")
     assert (API_PAGE.parent / "cli.md").read_text(encoding="utf-8") == gen.page(), \
         "docs/cli.md is stale: python docs/gen_cli.py"
