@@ -110,10 +110,17 @@ DTS = (0.00625, 0.0125, 0.025, 0.05, 0.1)
 TRANSIENTS = (25.0, 50.0, 100.0)
 RECORDS = (150.0, 300.0, 600.0)
 REALISATIONS = (1, 2, 4)
+#: What the sea is periodic on (``SeaCondition.period``): the whole simulated time, as
+#: before the choice existed, or the scored record.
+PERIODS = ("simulation", "record")
 #: Today's setting, the speed-up's baseline: the defaults when this was measured
 #: (``optiride.simulate.DEFAULT_DT``, ``problems.base``'s transient and record, the
 #: CLI's ``--seeds``), kept here so that the comparison stays with them.
-TODAY = {"dt_s": 0.025, "transient_s": 100.0, "record_s": 600.0, "realisations": 2}
+TODAY = {"dt_s": 0.025, "transient_s": 100.0, "record_s": 600.0, "realisations": 2,
+         "period": "simulation"}
+#: The sea of the truth's long records (any period has the same expectation but for its
+#: frequency grid, which the record sweep measures).
+TRUTH_PERIOD = "record"
 #: The truth: the finest step on a long record [s].
 DT_TRUTH = 0.00625
 DT_BASE = 0.025
@@ -159,8 +166,10 @@ def build_problem(config, **sea):
     from optiride.problems import problem_from_config
 
     config = dict(config)
-    config.update({k: (int(v) if k in ("n_seeds", "wave_seed") else float(v))
-                   for k, v in sea.items()})
+    config.update({k: (int(v) if k in ("n_seeds", "wave_seed") else
+                       v if k == "sea_period" else float(v)) for k, v in sea.items()})
+    if config.get("sea_period") == "simulation":   # a config says it by leaving it out
+        del config["sea_period"]
     return problem_from_config(config, n_jobs=-1)
 
 
@@ -191,19 +200,22 @@ class Records:
     """The search metrics of M members on R realisations of one sea setting (dt,
     transient, record) of a problem; ``metrics[name]``: (M, n_groups, R)."""
 
-    def __init__(self, config, gains, dt, transient, record, first_seed, n_real):
+    def __init__(self, config, gains, dt, transient, record, first_seed, n_real,
+                 period=TRUTH_PERIOD):
         self.config, self.dt, self.transient, self.record = config, dt, transient, record
+        sea_period = {"sea_period": period}
         self.gains = np.asarray(gains, dtype=float)
         n_steps = int(round((transient + record) / dt))
         parts, div, self.template = [], [], None
         seed = first_seed
         n_groups = len(build_problem(config, n_seeds=1, wave_seed=first_seed, dt_s=dt,
-                                     transient_s=transient, duration_s=record).conditions)
+                                     transient_s=transient, duration_s=record,
+                                     **sea_period).conditions)
         while seed < first_seed + n_real:
             per_chunk = max(1, CHUNK_CONDITION_STEPS // (n_steps * n_groups))
             n = min(per_chunk, first_seed + n_real - seed)
             p = build_problem(config, n_seeds=n, wave_seed=seed, dt_s=dt,
-                              transient_s=transient, duration_s=record)
+                              transient_s=transient, duration_s=record, **sea_period)
             # the search kernel where the problem has one (the objectives' metrics only)
             search = {"search": True} if "search" in inspect.signature(p.simulate).parameters else {}
             res = p.simulate(gains, **search)
@@ -259,7 +271,8 @@ def today_of(config, opts):
     if config["problem"] in opts.speedup_over:
         return dict(TODAY)
     return {"dt_s": float(config["dt_s"]), "transient_s": float(config["transient_s"]),
-            "record_s": float(config["duration_s"]), "realisations": int(config["n_seeds"])}
+            "record_s": float(config["duration_s"]), "realisations": int(config["n_seeds"]),
+            "period": config.get("sea_period", "simulation")}
 
 
 def measure_problem(folder, opts, log):
@@ -305,13 +318,13 @@ def measure_problem(folder, opts, log):
     # transient x record at dt 0.025 on independent seas
     record_stats = {}
     seed = SEED_BASE + 100_000
-    for T, D in itertools.product(transients, records):
-        rec = Records(config, gains, DT_BASE, T, D, seed, n_rec)
+    for period, T, D in itertools.product(PERIODS, transients, records):
+        rec = Records(config, gains, DT_BASE, T, D, seed, n_rec, period)
         seed += 100_000
         steps += rec.candidate_steps
         s = rec.singles()
         m, se_m = mean_se(s)
-        record_stats[(T, D)] = {"bias": m - ref_mean, "bias_se": np.hypot(se_m, ref_se),
+        record_stats[(period, T, D)] = {"bias": m - ref_mean, "bias_se": np.hypot(se_m, ref_se),
                                 "sd1": s.std(axis=0, ddof=1)}
     log(f"  {Path(folder).name}: transient x record done ({time.perf_counter() - t0:.0f} s)")
     return {"folder": str(folder), "problem": config["problem"], "n_groups": n_groups,
@@ -331,9 +344,9 @@ def tolerance(name, truth):
     return np.full_like(truth, v) if kind == "abs" else v * np.abs(truth)
 
 
-def setting_error(meas, dt, T, D, k):
+def setting_error(meas, dt, T, D, k, period):
     """{name: (worst error [unit], worst error / tolerance, bias of that member, SE)}."""
-    rs = meas["record_stats"][(T, D)]
+    rs = meas["record_stats"][(period, T, D)]
     bias = meas["dt_bias"][dt][0] + rs["bias"]
     se = rs["sd1"] / math.sqrt(k)
     err = np.abs(bias) + 2.0 * se                                   # (M, Q)
@@ -358,16 +371,16 @@ def candidates_table(measures):
     """Every setting: its cost and error per problem and quantity, and whether its error
     is at most today's on every objective of every problem."""
     today = {p: setting_error(m, TODAY["dt_s"], TODAY["transient_s"], TODAY["record_s"],
-                              TODAY["realisations"]) for p, m in measures.items()}
+                              TODAY["realisations"], TODAY["period"]) for p, m in measures.items()}
     if not measures:
         return [], today
     rows = []
-    for dt, T, D, k in itertools.product(DTS, TRANSIENTS, RECORDS, REALISATIONS):
+    for period, dt, T, D, k in itertools.product(PERIODS, DTS, TRANSIENTS, RECORDS, REALISATIONS):
         row = {"dt_s": dt, "transient_s": T, "record_s": D, "realisations": k,
-               "candidate_steps": {}, "error": {}, "qualifies": True}
+               "period": period, "candidate_steps": {}, "error": {}, "qualifies": True}
         for p, m in measures.items():
             row["candidate_steps"][p] = setting_cost(m["n_groups"], dt, T, D, k)
-            e = setting_error(m, dt, T, D, k)
+            e = setting_error(m, dt, T, D, k, period)
             row["error"][p] = e
             for name in objectives_of(m):
                 margin = today[p][name]["error_over_tolerance"] - e[name]["error_over_tolerance"]
@@ -388,7 +401,7 @@ def candidates_table(measures):
             measures[first]["n_groups"], TODAY["dt_s"], TODAY["transient_s"],
             TODAY["record_s"], TODAY["realisations"])
         rows.append(row)
-    rows.sort(key=lambda r: (r["cost_over_today"], -r["realisations"]))
+    rows.sort(key=lambda r: (r["cost_over_today"], -r["realisations"], r["period"]))
     return rows, today
 
 
@@ -396,7 +409,7 @@ def error_budget(meas):
     """Today's error per objective split into the step's bias, the transient's and
     record's bias and the sampling error (2 SE), at the worst member, and the largest."""
     today = meas["today"]
-    rs = meas["record_stats"][(today["transient_s"], today["record_s"])]
+    rs = meas["record_stats"][(today["period"], today["transient_s"], today["record_s"])]
     db = np.abs(meas["dt_bias"][today["dt_s"]][0])
     rb = np.abs(rs["bias"])
     rb_se = rs["bias_se"]
@@ -423,13 +436,13 @@ def best_check(folder, meas, best, opts):
     """The chosen setting measured directly on new seas: its bias beside the model's."""
     n_rec = max(4, opts.records // min(opts.record_divisor, meas["n_groups"]))
     rec = Records(meas["config"], meas["gains"], best["dt_s"], best["transient_s"],
-                  best["record_s"], SEED_BASE + 5_000_000, n_rec)
+                  best["record_s"], SEED_BASE + 5_000_000, n_rec, best["period"])
     s = rec.singles()
     m, se_m = mean_se(s)
     bias = m - meas["truth"]
     bias_se = np.hypot(se_m, meas["truth_se"])
     model = meas["dt_bias"][best["dt_s"]][0] + meas["record_stats"][
-        (best["transient_s"], best["record_s"])]["bias"]
+        (best["period"], best["transient_s"], best["record_s"])]["bias"]
     out = {}
     for q, name in enumerate(meas["names"]):
         z = np.abs(bias[:, q] - model[:, q]) / np.maximum(bias_se[:, q], 1e-300)
@@ -457,16 +470,17 @@ def to_json(measures, rows, today, best, speedup, checks, opts, elapsed, load0, 
             "dt_bias": {str(dt): {n: {"bias": arr(b[:, q]), "se": arr(s[:, q])}
                                   for q, n in enumerate(m["names"])}
                         for dt, (b, s) in m["dt_bias"].items()},
-            "record_bias": {f"{T:g},{D:g}": {n: {"bias": arr(r["bias"][:, q]),
+            "record_bias": {f"{P},{T:g},{D:g}": {n: {"bias": arr(r["bias"][:, q]),
                                                   "se": arr(r["bias_se"][:, q]),
                                                   "sd_single_realisation": arr(r["sd1"][:, q])}
                                               for q, n in enumerate(m["names"])}
-                            for (T, D), r in m["record_stats"].items()},
+                            for (P, T, D), r in m["record_stats"].items()},
             "objective_mean_over_realisations_max_dev": m["objective_mean_over_realisations_max_dev"],
             "error_budget": error_budget(m),
             "today": m["today"],
             "today_error": setting_error(m, m["today"]["dt_s"], m["today"]["transient_s"],
-                                         m["today"]["record_s"], m["today"]["realisations"]),
+                                         m["today"]["record_s"], m["today"]["realisations"],
+                                         m["today"]["period"]),
             "candidate_steps_today": setting_cost(m["n_groups"], m["today"]["dt_s"],
                                                   m["today"]["transient_s"],
                                                   m["today"]["record_s"],
@@ -530,7 +544,7 @@ def run(opts, log=print):
             checks[p], _ = best_check(m["folder"], m, best, opts)
     best_desc = None if best is None else {k: best[k] for k in
                                            ("dt_s", "transient_s", "record_s", "realisations",
-                                            "candidate_steps", "cost_over_today",
+                                            "period", "candidate_steps", "cost_over_today",
                                             "margin_over_tolerance", "binding", "least_resolved")}
     return to_json(measures, rows, today, best_desc, speedup, checks, opts,
                    time.perf_counter() - t0, load0, os.getloadavg()[0])
@@ -556,11 +570,12 @@ def markdown_table(out):
     less, and the three cheapest settings (the JSON holds every setting)."""
     probs = list(out["candidates"][0]["error"]) if out["candidates"] else []
     objs = {p: [n for n in out["problems"][p]["quantities"] if not is_constraint(n)] for p in probs}
-    head = ["dt [s]", "transient [s]", "record [s]", "realisations", "candidate-steps / today"]
+    head = ["sea period", "dt [s]", "transient [s]", "record [s]", "realisations",
+            "candidate-steps / today"]
     head += [f"{p} {n}" for p in probs for n in objs[p]] + ["error <= today"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    key = ("dt_s", "transient_s", "record_s", "realisations")
-    today = tuple(TODAY[k if k != "record_s" else "record_s"] for k in key)
+    key = ("period", "dt_s", "transient_s", "record_s", "realisations")
+    today = tuple(TODAY[k] for k in key)
 
     def moved_alone(r):
         return sum(r[k] != v for k, v in zip(key, today)) <= 1
@@ -571,7 +586,7 @@ def markdown_table(out):
     for r in pick:
         seen[tuple(r[k] for k in key)] = r
     for r in sorted(seen.values(), key=lambda r: (r["cost_over_today"], r["dt_s"])):
-        cells = [f"{r['dt_s']:g}", f"{r['transient_s']:g}", f"{r['record_s']:g}",
+        cells = [r["period"], f"{r['dt_s']:g}", f"{r['transient_s']:g}", f"{r['record_s']:g}",
                  str(r["realisations"]), f"{r['cost_over_today']:.3f}"]
         cells += [f"{r['error'][p][n]['error_over_tolerance']:.1f}" for p in probs for n in objs[p]]
         cells.append("yes" if r["qualifies"] else "no")

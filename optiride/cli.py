@@ -193,14 +193,28 @@ def _choice(kind, allowed):
 
 def _problem_settings(p):
     """The problem settings (shared by ``run`` and ``evaluate --problem``)."""
+    from optiride.conditions import SEA_PERIODS
+    from optiride.sea_settings import SETTINGS
+
     s = p.add_argument_group("problem settings")
-    s.add_argument("--seeds", type=_integer(1), default=2, help="wave realisations per condition")
+    s.add_argument("--settings", type=_choice("settings", tuple(SETTINGS)), default="default",
+                   help="how each candidate is scored: " + "; ".join(
+                       f"{k}: dt {v.dt_s:g} s, {v.transient_s:g} s + {v.duration_s:g} s, "
+                       f"{v.n_seeds} realisations, sea periodic on the {v.sea_period}"
+                       for k, v in SETTINGS.items())
+                   + " (optiride.sea_settings; the options below override it)")
+    s.add_argument("--seeds", type=_integer(1), default=None,
+                   help="wave realisations per condition (default: --settings)")
     s.add_argument("--wave-seed", type=_integer(0), default=0, help="first wave realisation's seed")
-    s.add_argument("--duration", type=_number(positive=True), default=600.0,
-                   help="scored record per realisation [s]")
-    s.add_argument("--transient", type=_number(low=0.0), default=100.0, help="discarded start [s]")
+    s.add_argument("--duration", type=_number(positive=True), default=None,
+                   help="scored record per realisation [s] (default: --settings)")
+    s.add_argument("--transient", type=_number(low=0.0), default=None,
+                   help="discarded start [s] (default: --settings)")
     s.add_argument("--dt", type=_number(positive=True), default=None,
-                   help="time step [s] (default: the simulator's DEFAULT_DT, 0.025 s)")
+                   help="time step [s] (default: --settings)")
+    s.add_argument("--sea-period", type=_choice("sea period", SEA_PERIODS), default=None,
+                   help="what the sea is periodic on: the scored record, or the whole "
+                        "simulated time (default: --settings)")
     s.add_argument("--aggregation", default="mean", help="mean or worst over conditions")
     s.add_argument("--sickness", default="msi", help="msi or msdv")
     s.add_argument("--cavitation", default="fraction", help="fraction or smooth")
@@ -433,6 +447,7 @@ def main_run(argv):
     """Validate everything (arguments, problem, output folder and its disk) before a
     back-end is started or a candidate simulated; then run or resume."""
     a = run_parser().parse_args(argv)
+    _resolve_sea_settings(a)
     _check_n_jobs(a)
     if a.resume is not None and not a.resume.strip():
         raise ValueError("--resume: empty folder name")
@@ -522,6 +537,30 @@ def _warn_settings(problem):
         say(f"optiride: warning: {line}", sys.stderr)
 
 
+#: The roll problem's command-line sea settings (its own model; ``--settings`` is the
+#: layout problems').
+ROLL_SEA = {"seeds": 2, "duration": 600.0, "transient": 100.0, "dt": 0.1}
+
+
+def _resolve_sea_settings(a):
+    """Fill the sea options not given (None) from ``--settings`` (the roll problem: from
+    ``ROLL_SEA``)."""
+    from optiride.sea_settings import sea_settings
+
+    if getattr(a, "problem", None) == "roll":
+        if a.sea_period is not None:
+            raise ValueError("--sea-period: the roll problem synthesises its own seas "
+                             "(optiride.roll); the option is the layout problems'")
+        chosen = dict(ROLL_SEA)
+    else:
+        v = sea_settings(a.settings)
+        chosen = {"seeds": v.n_seeds, "duration": v.duration_s, "transient": v.transient_s,
+                  "dt": v.dt_s, "sea_period": v.sea_period}
+    for k, v in chosen.items():
+        if getattr(a, k, None) is None:
+            setattr(a, k, v)
+
+
 def _problem_from_args(a):
     """The problem named by ``a.problem`` with the problem settings of ``a``."""
     from optiride.problems import make_problem
@@ -539,6 +578,7 @@ def _problem_from_args(a):
     extra = {} if getattr(a, "max_ms", None) is None else {"max_sensitivity_peak": a.max_ms}
     return make_problem(a.problem, **extra, n_seeds=a.seeds, wave_seed=a.wave_seed,
                         duration_s=a.duration, transient_s=a.transient, dt_s=a.dt,
+                        sea_period=a.sea_period,
                         objectives=objectives, bounds=dict(a.bound),
                         vessel_file=a.vessel, n_jobs=a.n_jobs,
                         precision=getattr(a, "precision", "f64"),
@@ -559,7 +599,7 @@ def _roll_problem_from_args(a):
                   "max_angle_sat_frac": a.max_amp_limit, "max_rate_over_frac": a.max_rate_limit}
     return make_problem("roll", actuator=a.actuator, signal=a.signal, headings_deg=heads,
                         n_seeds=a.seeds, wave_seed=a.wave_seed, duration_s=a.duration,
-                        transient_s=a.transient, dt_s=0.1 if a.dt is None else a.dt,
+                        transient_s=a.transient, dt_s=a.dt,
                         objectives=objectives, bounds=dict(a.bound), system_file=a.vessel,
                         pitch_reference=a.pitch_reference, n_jobs=a.n_jobs)
 
@@ -622,13 +662,12 @@ def _check_run_memory(a):
     """Refuse a run whose sizes (population, conditions, steps) do not fit in the
     machine's available memory (``optiride.study.memory``), before any allocation."""
     from optiride.problems.grid import GRID_SPEEDS_KN, GRID_SSN
-    from optiride.simulate import DEFAULT_DT
     from optiride.study.memory import check_memory, n_steps_of
 
     n_groups = len(GRID_SSN) * len(GRID_SPEEDS_KN) if a.problem == "grid" else 1
     copies = 1 + {"threads": 0, "processes": 1}.get(a.backend, _workers(a))
     check_memory(a.pop, n_groups * a.seeds,
-                 n_steps_of(a.duration, a.transient, DEFAULT_DT if a.dt is None else a.dt),
+                 n_steps_of(a.duration, a.transient, a.dt),
                  condition_copies=copies)
 
 
@@ -761,6 +800,7 @@ def evaluate_parser():
 
 def main_evaluate(argv):
     a = evaluate_parser().parse_args(argv)
+    _resolve_sea_settings(a)
     from optiride.study import evaluate as ev
 
     if (a.dir is None) == (a.problem is None):

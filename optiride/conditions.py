@@ -10,7 +10,7 @@ filter, the wave forces and the wave elevation at each foil.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -30,6 +30,9 @@ def _ramp(t, ramp_s):
         return np.ones_like(t)
     return np.where(t < ramp_s, 0.5 * (1.0 - np.cos(np.pi * np.minimum(t, ramp_s) / ramp_s)), 1.0)
 SEA_METHODS = ("spectrum", "shaping_filter")
+#: What the synthesised sea is periodic on: the scored record (its transient the end of
+#: the record's sea), or the whole simulated time (the record a part of the period).
+SEA_PERIODS = ("record", "simulation")
 
 
 @dataclass(frozen=True)
@@ -61,6 +64,14 @@ class SeaCondition:
         Significant wave height [m] (with ``ssn=None``).
     tp : float or None
         Peak period [s] (with ``ssn=None``).
+    period : {"record", "simulation"}
+        What the sea's frequency grid is the period of. "record" (default): the scored
+        record is one period, and the transient is simulated on the end of the record's
+        sea, so every component fills the record over whole periods: the record's
+        variance of a linear response is the spectrum's on the grid, without the
+        leakage of a part-period (about half the standard error of MSI, see
+        docs/accuracy.md). "simulation": the whole simulated time is one period (the
+        record a part of it), as runs made before this setting.
 
     Raises
     ------
@@ -78,6 +89,7 @@ class SeaCondition:
     method: str = "spectrum"
     hs: float | None = None
     tp: float | None = None
+    period: str = "record"
 
     def __post_init__(self):
         def num(name, v, positive=True, allow_zero=False):
@@ -108,6 +120,8 @@ class SeaCondition:
         waves.spectrum_function(self.spectrum)
         if self.method not in SEA_METHODS:
             raise ValueError(f"SeaCondition.method must be one of {SEA_METHODS}, got {self.method!r}")
+        if self.period not in SEA_PERIODS:
+            raise ValueError(f"SeaCondition.period must be one of {SEA_PERIODS}, got {self.period!r}")
         if self.method == "shaping_filter" and not waves.is_one_to_one(self.speed, self.heading):
             raise ValueError(f"SeaCondition.method: {waves.SHAPING_FILTER_FOLLOWING} "
                              f"(heading_deg = {self.heading_deg:g})")
@@ -240,9 +254,11 @@ def prepare_condition(vessel, condition, dt):
                               f"omega_e = 1.46 rad/s (Fig. 4 illegible in the seed)")
     rng = np.random.default_rng(c.seed)
     hs, tp = c.significant_height, c.modal_period
+    # the frequency grid's period in steps; the steps before it are its continuation
+    n_period = n_record if c.period == "record" else n_steps
     if c.method == "spectrum":
         spec_fn = waves.spectrum_function(c.spectrum)
-        comps = waves.random_phase_components(lambda w: spec_fn(w, hs, tp), speed, n_steps, dt,
+        comps = waves.random_phase_components(lambda w: spec_fn(w, hs, tp), speed, n_period, dt,
                                               rng, c.heading)
     else:
         printed = c.ssn == 5 and abs(c.speed_kn - 40.0) < 1e-9 and c.heading_deg == 180.0 \
@@ -251,7 +267,9 @@ def prepare_condition(vessel, condition, dt):
         if not printed:
             approximations.append(f"shaping filter for {c.label()}: eq. 13 (SSN5, 40 kn) "
                                   f"stretched to peak at {peak:.3f} rad/s and scaled to Hs")
-        comps = waves.shaping_filter_components(hs, speed, n_steps, dt, rng, c.heading, peak)
+        comps = waves.shaping_filter_components(hs, speed, n_period, dt, rng, c.heading, peak)
+    if n_period != n_steps:
+        comps = replace(comps, n_lead=n_steps - n_period)
     heave_g, pitch_g, note = force_gains(vessel, comps, c.speed_kn)
     if note:
         approximations.append(note)

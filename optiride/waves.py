@@ -313,6 +313,11 @@ class WaveComponents:
     eta(x, t) = Re sum amplitude e^{i (omega_e t - k x cos(beta))} (head seas: a crest
     reaches the bow, x > 0, first). n_samples and dt [s] fix the time grid.
 
+    ``n_lead`` steps come before t = 0: the series start at t = -n_lead dt and are
+    n_lead + n_samples long, the first n_lead the periodic continuation of the grid's
+    period (a simulation whose scored record is that period: its transient is the end
+    of the record's sea, so the record holds every component over whole periods).
+
     ``bin`` None: the components are the grid itself (component n at n d_omega_e, as
     where the encounter transform is one-to-one). Otherwise (following and quartering
     seas) ``bin`` [n_components] is each component's grid index: up to three wave
@@ -328,10 +333,11 @@ class WaveComponents:
     dt: float
     heading: float
     bin: np.ndarray | None = None
+    n_lead: int = 0
 
     def series(self, gain=None, x=0.0, t_offset=0.0):
         """Time series Re sum gain amplitude e^{i(omega_e (t + t_offset) - k x cos(beta))}
-        at t = 0, dt, ..., (n_samples - 1) dt.
+        at t = -n_lead dt, ..., (n_samples - 1) dt (n_lead + n_samples values).
 
         gain: complex array over the components (a transfer function's response at each
         component's signed encounter frequency and wave frequency, so that
@@ -353,7 +359,10 @@ class WaveComponents:
             c = folded
         # Re sum c_n e^{i w_n t} on the FFT grid == irfft of (N/2) c (conjugate symmetric).
         spec = c * (self.n_samples / 2.0)
-        return np.fft.irfft(spec, n=self.n_samples)
+        one_period = np.fft.irfft(spec, n=self.n_samples)
+        if not self.n_lead:
+            return one_period
+        return one_period[(np.arange(self.n_lead + self.n_samples) - self.n_lead) % self.n_samples]
 
     def significant_height(self):
         """Hs = 4 sqrt(m0) of the spectrum the components stand for [m] (their expected

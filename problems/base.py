@@ -321,7 +321,9 @@ class RideControlProblem(Problem):
     groups: sequence of (speed_kn, ssn) pairs; every group is simulated on ``n_seeds``
     wave realisations (seeds wave_seed, wave_seed + 1, ...), duration_s [s] with the
     first transient_s [s] discarded, heading_deg [deg] (180 = head seas), time step
-    dt_s [s] (None: the simulator's converged ``optiride.simulate.DEFAULT_DT``), spectrum and sea_method as ``optiride.conditions.SeaCondition``'s
+    dt_s [s], sea_period as ``SeaCondition.period`` (each None: the value of
+    ``optiride.sea_settings.SETTINGS["default"]``, the cheapest setting as accurate as the
+    legacy one), spectrum and sea_method as ``optiride.conditions.SeaCondition``'s
     ``spectrum`` and ``method``. The PID structure (derivative filter Tf, anti-windup
     Tt) is the simulator's default ``optiride.controllers.PIDStructure()`` and is
     recorded in ``config["pid"]``. objectives: ``ObjectiveSettings`` or its dict; bounds: {name: (lo, hi)}
@@ -340,20 +342,28 @@ class RideControlProblem(Problem):
 
     problem_name = "base"
 
-    def __init__(self, groups, *, n_seeds=1, wave_seed=0, duration_s=600.0,
-                 transient_s=100.0, heading_deg=180.0, dt_s=None, spectrum="bretschneider",
+    def __init__(self, groups, *, n_seeds=1, wave_seed=0, duration_s=None,
+                 transient_s=None, heading_deg=180.0, dt_s=None, spectrum="bretschneider",
                  sea_method="spectrum", objectives=None, bounds=None, hv_reference=None,
                  vessel_file=None, n_jobs=1, controllers="wva-pid", precision="f64",
-                 design=(), strip_hull=None, max_sensitivity_peak=None):
+                 design=(), strip_hull=None, max_sensitivity_peak=None, sea_period=None):
+        from optiride.conditions import SEA_PERIODS
         from optiride.kernel import PRECISIONS
-        from optiride.simulate import DEFAULT_DT
+        from optiride.sea_settings import SETTINGS
 
+        chosen = SETTINGS["default"]
+        duration_s = chosen.duration_s if duration_s is None else duration_s
+        transient_s = chosen.transient_s if transient_s is None else transient_s
+        sea_period = chosen.sea_period if sea_period is None else sea_period
         if precision not in PRECISIONS:
             raise ValueError(f"precision {precision!r}: choose one of {', '.join(PRECISIONS)}")
         self.precision = precision
+        if sea_period not in SEA_PERIODS:
+            raise ValueError(f"sea_period {sea_period!r}: choose one of {', '.join(SEA_PERIODS)}")
+        self.sea_period = sea_period
         settings = objectives if isinstance(objectives, obj.ObjectiveSettings) \
             else obj.ObjectiveSettings(**dict(objectives or {}))
-        dt_s = DEFAULT_DT if dt_s is None else dt_s
+        dt_s = chosen.dt_s if dt_s is None else dt_s
         for name, v, low in (("n_seeds", n_seeds, 1), ("wave_seed", wave_seed, 0)):
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise ValueError(f"{name} must be an integer >= {low}, got {v!r}")
@@ -426,6 +436,8 @@ class RideControlProblem(Problem):
             self.config["precision"] = precision
         if strip_hull is not None:         # recorded only when strip theory gives the hull
             self.config["strip_hull"] = strip_hull
+        if sea_period != "simulation":     # absent in runs made before it could be chosen
+            self.config["sea_period"] = sea_period
         self.max_sensitivity_peak = _check_ms(max_sensitivity_peak)
         if self.max_sensitivity_peak is not None and self.design:
             raise ValueError("max_sensitivity_peak: the sensitivity peak is computed on the "
@@ -451,7 +463,8 @@ class RideControlProblem(Problem):
                                           duration_s=float(duration_s),
                                           transient_s=float(transient_s),
                                           heading_deg=float(heading_deg),
-                                          spectrum=spectrum, method=sea_method))
+                                          spectrum=spectrum, method=sea_method,
+                                          period=self.sea_period))
                 index.append(g)
         return tuple(conds), np.array(index)
 
@@ -496,6 +509,9 @@ class RideControlProblem(Problem):
         for key in ("controllers", "precision", "strip_hull", "max_sensitivity_peak"):
             if key in config:
                 kwargs[key] = config[key]
+        # a run made before the sea's period could be chosen synthesised it on the whole
+        # simulated time
+        kwargs["sea_period"] = config.get("sea_period", "simulation")
         if "design" in config:
             kwargs["design"] = [tuple(d) for d in config["design"]]
         kwargs["bounds"] = {k: tuple(v) for k, v in config["bounds"].items()}
@@ -572,6 +588,7 @@ class RideControlProblem(Problem):
         self.__dict__.setdefault("precision", "f64")
         self.__dict__.setdefault("gain_names", __getattr__("GAIN_NAMES"))
         self.__dict__.setdefault("design", ())
+        self.__dict__.setdefault("sea_period", "simulation")
 
     def score(self, result, vessel=None):
         """(F, G, M): objectives (n, n_obj), constraints (n, 3), aggregated metrics

@@ -108,7 +108,8 @@ class ProfileProblem(RideControlProblem):
                                           duration_s=float(duration_s),
                                           transient_s=float(transient_s),
                                           heading_deg=e["heading_deg"],
-                                          spectrum=spectrum, method=sea_method))
+                                          spectrum=spectrum, method=sea_method,
+                                          period=self.sea_period))
                 index.append(g)
         return tuple(conds), np.array(index)
 

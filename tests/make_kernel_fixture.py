@@ -11,10 +11,12 @@ from optiride import BatchSimulator, SeaCondition
 from optiride.vessel import seed_vessel
 from optiride.simulate import GAIN_COLUMNS
 
-CONDITIONS = [SeaCondition(40, 5, seed=11, duration_s=120, transient_s=30),
-              SeaCondition(30, 6, seed=12, duration_s=120, transient_s=30, heading_deg=150),
+# the seas as synthesised then: periodic on the whole simulated time
+CONDITIONS = [SeaCondition(40, 5, seed=11, duration_s=120, transient_s=30, period="simulation"),
+              SeaCondition(30, 6, seed=12, duration_s=120, transient_s=30, heading_deg=150,
+                           period="simulation"),
               SeaCondition(20, 4, seed=13, duration_s=120, transient_s=30,
-                           method="shaping_filter")]
+                           method="shaping_filter", period="simulation")]
 
 
 def fixture_gains():

@@ -169,11 +169,12 @@ def test_the_ferrys_following_sea_is_flagged_and_kept_in_band():
     the force fits leaves out the waves met slower than 0.2 rad/s (the spectral peak is
     met at |omega_e| = 0.20 rad/s), and the prepared condition says how much, and what the
     head-seas force fits assume there. The elevation's variance over the record is the
-    energy met within the band (closed form), within 10 %: one 650 s record."""
+    energy met within the band (closed form), within 10 %: one 600 s record, the period
+    of the sea's frequency grid (``SeaCondition.period`` "record")."""
     c = SeaCondition(40.0, 5, heading_deg=0.0, duration_s=600.0, transient_s=50.0)
     p = prepare_condition(default_vessel(), c, 0.05)
     a = doppler(40.0, 0.0)
-    d_omega = 2 * math.pi / (p.n_steps * 0.05)
+    d_omega = 2 * math.pi / (p.n_record * 0.05)
     lo = math.ceil(0.2 / d_omega) * d_omega - 0.5 * d_omega
     hi = math.floor(12.0 / d_omega) * d_omega + 0.5 * d_omega
     kept = energy_met_between(lo, hi, a) / (HS**2 / 16)

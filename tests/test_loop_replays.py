@@ -24,7 +24,8 @@ from optiride.sections import section
 
 def test_fixed_t_foil_cavitates_about_half_the_time_at_section_incidence():
     v = seed_vessel()       # the replays of docs/physics_fixes.md s1, s7 are of it
-    conds = [SeaCondition(speed_kn=40, ssn=5, seed=1000 + s) for s in range(2)]
+    conds = [SeaCondition(speed_kn=40, ssn=5, seed=1000 + s, period="simulation")
+             for s in range(2)]
     gains = np.zeros((1, len(GAIN_COLUMNS)))
     flap_mean = [i for i, n in enumerate(GAIN_COLUMNS) if n.startswith("fl_") and "mean" in n]
     gains[0, flap_mean] = math.radians(7.5)          # the calibration's fixed actuators
@@ -57,7 +58,9 @@ def test_flaps_leave_the_water_less_in_the_bow_frame():
     not depend on the elevation while it is wetted)."""
     v = seed_vessel()       # the replays of docs/physics_fixes.md s1, s7 are of it
     dt = 0.025
-    conds = [SeaCondition(speed_kn=40, ssn=5, seed=1000 + s) for s in range(4)]
+    # the seas of the replays as made: periodic on the whole simulated time
+    conds = [SeaCondition(speed_kn=40, ssn=5, seed=1000 + s, period="simulation")
+             for s in range(4)]
     gains = np.zeros((1, len(GAIN_COLUMNS)))
     flap_mean = [i for i, n in enumerate(GAIN_COLUMNS) if n.startswith("fl_") and "mean" in n]
     gains[0, flap_mean] = math.radians(7.5)

@@ -115,12 +115,23 @@ def test_zero_gains_are_the_fixed_actuator_ship(paper):
     assert np.all(G[0] <= 0.0)
 
 
-def test_default_time_step_is_the_simulators():
+def test_default_sea_settings_are_the_named_default():
+    """A problem's dt, transient, record and sea period left out are
+    ``SETTINGS["default"]``'s, recorded in its config; the legacy setting's step is the
+    simulator's DEFAULT_DT, and a legacy run's config has no sea_period (as before)."""
+    from optiride.sea_settings import SETTINGS
     from optiride.simulate import DEFAULT_DT
 
-    p = PaperProblem(**FAST)
-    assert p.dt_s == DEFAULT_DT and p.config["dt_s"] == DEFAULT_DT
-    assert p.simulator.dt == DEFAULT_DT
+    d = SETTINGS["default"]
+    p = PaperProblem()
+    assert (p.dt_s, p.config["dt_s"], p.simulator.dt) == (d.dt_s,) * 3
+    assert (p.config["transient_s"], p.config["duration_s"]) == (d.transient_s, d.duration_s)
+    assert p.config.get("sea_period", "simulation") == d.sea_period
+    assert {c.period for c in p.conditions} == {d.sea_period}
+    legacy = SETTINGS["legacy"]
+    assert legacy.dt_s == DEFAULT_DT
+    q = PaperProblem(**FAST, dt_s=legacy.dt_s, sea_period=legacy.sea_period)
+    assert "sea_period" not in q.config and {c.period for c in q.conditions} == {"simulation"}
 
 
 @pytest.mark.slow

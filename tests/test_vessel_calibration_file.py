@@ -106,10 +106,19 @@ def test_a_bad_calibration_table_is_named(tmp_path):
 
 
 def test_a_target_the_vessel_cannot_meet_is_one_line(tmp_path, capsys):
-    """20 s records: too short for the seed-literal ship alone to reach 1.62 m/s^2 inside
-    the damping bracket; the calibration says so on one line, exit status 2."""
+    """A ship whose waves-to-forces are a fifth of the seed's (eqs 9-10's numerators x
+    0.2): its accelerations are a fifth, so no damping scale of the bracket brings the
+    ship alone to 1.62 m/s^2 (its mean |WVA| is about 0.8 m/s^2 at the bracket's least
+    damping); the calibration says so on one line, exit status 2."""
+    weak = tmp_path / "weak.toml"
+    text = (DEFAULT_VESSEL_FILE.parent / "ferry110_seed.toml").read_text()
+    scaled, n = re.subn(r"^((?:heave|pitch)_num = )\[([^\]]*)\]",
+                        lambda m: m.group(1) + repr([0.2 * float(v) for v in m.group(2).split(",")]),
+                        text, flags=re.M)
+    assert n == 2
+    weak.write_text(scaled)
     out = tmp_path / "cal.json"
-    assert calibrate.main(["--vessel", "ferry110-seed", "--seeds", "2", "--duration", "20",
+    assert calibrate.main(["--vessel", str(weak), "--seeds", "2", "--duration", "20",
                            "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("optiride.calibrate: error:") and "not bracketed" in err

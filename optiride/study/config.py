@@ -10,7 +10,9 @@ A study file (TOML; every table optional, every value in the unit its name says)
     wave_seed = 0
     duration_s = 600.0                 # scored record per realisation [s]
     transient_s = 100.0                # discarded start [s]
-    dt_s = 0.025                       # time step [s]
+    dt_s = 0.05                        # time step [s]
+    period = "record"                  # the sea periodic on the record, or "simulation"
+                                       # (each left out: optiride.sea_settings "default")
 
     [objectives]
     sickness = "msi"                   # msi or msdv
@@ -73,7 +75,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 TABLES = {
     "sea": {"seeds": ("n_seeds", int), "wave_seed": ("wave_seed", int),
             "duration_s": ("duration_s", float), "transient_s": ("transient_s", float),
-            "dt_s": ("dt_s", float)},
+            "dt_s": ("dt_s", float), "period": ("sea_period", str)},
     "objectives": {"sickness": ("sickness", str), "cavitation": ("cavitation", str),
                    "cavitation_combine": ("cavitation_combine", str),
                    "aggregation": ("aggregation", str)},
@@ -184,7 +186,7 @@ def _from_study(data, path):
                                              "aggregation", "max_amp_limit_frac",
                                              "max_rate_limit_frac") if k in values}
     sea = {k: values.pop(k) for k in ("n_seeds", "wave_seed", "duration_s", "transient_s",
-                                      "dt_s") if k in values}
+                                      "dt_s", "sea_period") if k in values}
     from .units import internal_name
 
     converted = {}
