@@ -9,6 +9,9 @@ wall-clock time), progress, checkpoints and signals::
         algorithm.evaluator.eval(problem, pop, algorithm=algorithm)   # ONE simulator call
         algorithm.tell(infills=pop)
 
+(``ask`` and the evaluation through ``optiride.study.generation``: pymoo's steps on
+arrays, the same states.)
+
 After every generation a restore point of the algorithm is kept (``restore``); at every
 ``checkpoint_every``-th generation at least ``checkpoint_s`` seconds after the last save
 its pickled state goes to ``checkpoint.pkl`` (atomically) with front.csv, history.csv
@@ -433,6 +436,8 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log, vali
     point (``restore.RestorePoint``), pickled only when saved, so an interrupt or a crash
     mid-generation saves exactly that generation.
     """
+    from . import generation
+
     algo, history = state["algorithm"], state["history"]
     done, elapsed0 = state["n_gen"], state["elapsed_s"]
     approx = list(state.get("approximations", []))
@@ -507,8 +512,8 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log, vali
                     break
                 g0 = time.monotonic()
                 live["at_last"] = False
-                pop = algo.ask()
-                algo.evaluator.eval(problem, pop, algorithm=algo)
+                pop = generation.ask(algo)       # pymoo's ask and evaluator, on arrays
+                generation.evaluate(algo, problem, pop)
                 with stop.held():   # the update: a restore point cannot undo half of it
                     updating = True
                     algo.tell(infills=pop)
