@@ -284,6 +284,8 @@ def stacking(rounds=4, n=100):
 #: objectives; the rest of pymoo's evaluator and ``tell`` is their bookkeeping.
 PHASES = (
     ("pymoo.core.algorithm:Algorithm", "ask", "mating"),
+    ("optiride.study.generation", "ask", "mating"),
+    ("optiride.study.generation", "evaluate", "evaluator_bookkeeping"),
     ("pymoo.core.algorithm:Algorithm", "tell", "tell_bookkeeping"),
     ("pymoo.algorithms.base.genetic:GeneticAlgorithm", "_advance", "survival"),
     ("pymoo.core.algorithm:Algorithm", "_set_optimum", "set_optimum"),
@@ -311,31 +313,40 @@ PHASES = (
 
 
 @contextlib.contextmanager
-def _phase_timers(seconds):
-    """Time ``PHASES`` into ``seconds`` {phase: s}, each exclusive of the phases it
-    calls (a stack of open phases); the originals are put back on exit. Yields
-    ``timed(fn, phase)``, which times more functions the same way."""
+def _phase_timers(seconds, cpu=None):
+    """Time ``PHASES`` into ``seconds`` {phase: s} (wall clock) and ``cpu`` {phase: s}
+    (the CPU time of the calling thread, ``time.thread_time``: what the loop's own
+    work costs whatever else the machine runs; the kernel's other threads are not in
+    it), each exclusive of the phases it calls (a stack of open phases); the
+    originals are put back on exit. Yields ``timed(fn, phase)``, which times more
+    functions the same way."""
     import importlib
 
     stack, undo = [], []
+    cpu = {} if cpu is None else cpu
 
     def timed(fn, phase):
         def wrapper(*args, **kwargs):
             stack.append(phase)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             try:
                 return fn(*args, **kwargs)
             finally:
-                dt = time.perf_counter() - t0
+                dt, dc = time.perf_counter() - t0, time.thread_time() - c0
                 stack.pop()
                 seconds[phase] = seconds.get(phase, 0.0) + dt
+                cpu[phase] = cpu.get(phase, 0.0) + dc
                 if stack:
                     seconds[stack[-1]] = seconds.get(stack[-1], 0.0) - dt
+                    cpu[stack[-1]] = cpu.get(stack[-1], 0.0) - dc
         return wrapper
 
     for where, name, phase in PHASES:
         module, _, cls = where.partition(":")
-        owner = importlib.import_module(module)
+        try:
+            owner = importlib.import_module(module)
+        except ImportError:               # (a revision without that module)
+            continue
         owner = getattr(owner, cls) if cls else owner
         if name not in vars(owner):
             continue                      # inherited: timed where it is defined
@@ -354,16 +365,21 @@ def _plain_bookkeeping():
     (``optiride.study.archive_reference``: the code before the incremental archive and
     the cached hypervolume) and pymoo's own NSGA-II operators (before
     ``optiride.study.nsga2_columns``)."""
-    from optiride.study import archive, archive_reference, nsga2_columns, run
+    from optiride.study import archive, archive_reference, generation, nsga2_columns, run
 
-    saved = archive.ArchiveCallback, run.history_row, nsga2_columns.operators
+    saved = (archive.ArchiveCallback, run.history_row, nsga2_columns.operators,
+             generation.ask, generation.evaluate)
     archive.ArchiveCallback = archive_reference.ReferenceArchiveCallback
     run.history_row = archive_reference.reference_history_row
     nsga2_columns.operators = dict                  # NSGA2's own operators
+    generation.ask = lambda algo: algo.ask()        # pymoo's ask and evaluator
+    generation.evaluate = lambda algo, problem, pop: algo.evaluator.eval(
+        problem, pop, algorithm=algo)
     try:
         yield
     finally:
-        archive.ArchiveCallback, run.history_row, nsga2_columns.operators = saved
+        (archive.ArchiveCallback, run.history_row, nsga2_columns.operators,
+         generation.ask, generation.evaluate) = saved
 
 
 def _recording_offspring(notify, copy):
@@ -386,7 +402,7 @@ def optimiser_phases(n_gen=1000, pop=64, plain=False, record=None):
     that receives each generation's offspring (X, F, G)."""
     from optiride.study.archive import ArchiveCallback
 
-    seconds = {}
+    seconds, cpu = {}, {}
 
     def copy(off):                  # timed as "recording", left out of the totals
         record.append(tuple(np.array(a) for a in off.get("X", "F", "G")))
@@ -395,7 +411,7 @@ def optimiser_phases(n_gen=1000, pop=64, plain=False, record=None):
         _run(["--problem", "paper", *WARM, "--out", str(Path(tmp) / "warm")])
         plain_ctx = _plain_bookkeeping() if plain else contextlib.nullcontext()
         load0 = _load()
-        with plain_ctx, _phase_timers(seconds) as timed:
+        with plain_ctx, _phase_timers(seconds, cpu) as timed:
             notify = ArchiveCallback.notify
             if record is not None:
                 ArchiveCallback.notify = _recording_offspring(notify, timed(copy, "recording"))
@@ -406,16 +422,22 @@ def optimiser_phases(n_gen=1000, pop=64, plain=False, record=None):
                 wall = time.perf_counter() - t0
             finally:
                 ArchiveCallback.notify = notify
-    seconds.pop("recording", None)
-    ms = {k: 1e3 * v / n_gen for k, v in sorted(seconds.items())}
-    loop = ms.pop("loop")           # what the loop itself did between the phases
-    total = loop + sum(ms.values())
-    ms["loop_other"] = loop
-    return {"generations": n_gen, "population": pop, "plain_bookkeeping": plain,
-            "wall_s": wall, "phases_ms_per_generation": ms,
-            "generation_ms": total, "kernel_ms_per_generation": ms.get("kernel", 0.0),
-            "outside_kernel_ms_per_generation": total - ms.get("kernel", 0.0),
-            "load_average_1min_start": load0, "load_average_1min_end": _load()}
+    out = {"generations": n_gen, "population": pop, "plain_bookkeeping": plain,
+           "wall_s": wall}
+    for label, acc in (("", seconds), ("cpu_", cpu)):
+        acc.pop("recording", None)
+        ms = {k: 1e3 * v / n_gen for k, v in sorted(acc.items())}
+        loop = ms.pop("loop")           # what the loop itself did between the phases
+        total = loop + sum(ms.values())
+        ms["loop_other"] = loop
+        out[f"{label}phases_ms_per_generation"] = ms
+        if label:                       # (the kernel's main-thread share: not its cost)
+            out["cpu_outside_kernel_ms_per_generation"] = total - ms.get("kernel", 0.0)
+        else:
+            out.update(generation_ms=total, kernel_ms_per_generation=ms.get("kernel", 0.0),
+                       outside_kernel_ms_per_generation=total - ms.get("kernel", 0.0))
+    out.update(load_average_1min_start=load0, load_average_1min_end=_load())
+    return out
 
 
 def archive_replay(offspring, pop=64, rounds=3):
@@ -533,6 +555,9 @@ def main(argv=None):
         result["optimiser_outside_kernel_ms"] = new["outside_kernel_ms_per_generation"]
         result["optimiser_outside_kernel_plain_ms"] = \
             opt["plain"]["outside_kernel_ms_per_generation"]
+        result["optimiser_outside_kernel_cpu_ms"] = new["cpu_outside_kernel_ms_per_generation"]
+        result["optimiser_outside_kernel_plain_cpu_ms"] = \
+            opt["plain"]["cpu_outside_kernel_ms_per_generation"]
         result["archive_plain_over_incremental"] = \
             opt["archive_replay"]["plain_over_incremental"]
     names = [a.only] if a.only in CASES else ([] if a.only in ("kernel", "optimiser")
@@ -569,7 +594,8 @@ def main(argv=None):
             ph = "  ".join(f"{k} {v:.2f}" for k, v in r["phases_ms_per_generation"].items())
             print(f"optimiser ({side} archive and history), {r['generations']} generations of "
                   f"{r['population']}: outside the kernel "
-                  f"{r['outside_kernel_ms_per_generation']:.2f} ms a generation (kernel "
+                  f"{r['outside_kernel_ms_per_generation']:.2f} ms a generation "
+                  f"({r['cpu_outside_kernel_ms_per_generation']:.2f} ms of CPU; kernel "
                   f"{r['kernel_ms_per_generation']:.2f}), load "
                   f"{r['load_average_1min_start']:.1f} -> {r['load_average_1min_end']:.1f}")
             print(f"{'':8s} ms a generation: {ph}")

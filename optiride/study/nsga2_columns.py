@@ -46,10 +46,53 @@ def x_of(pop):
 def binary_tournament(pop, P, algorithm, **kwargs):
     """NSGA-II's binary tournament (pymoo's ``nsga2.binary_tournament``): the winner
     of each pair of ``P`` by constraint violation, then domination, then crowding
-    distance, ties by the algorithm's random draws."""
+    distance, ties by the algorithm's random draws.
+
+    The comparisons on arrays of the members' violations, objectives and crowding
+    distances (each member read once); the ties then draw in the order of the pairs,
+    as pymoo's loop draws them. Members without a crowding distance where one is
+    compared go through pymoo's loop (``_tournament_loop``), as does any
+    tournament type but domination and crowding."""
     n_tournaments, n_parents = P.shape
     if n_parents != 2:
         raise ValueError("Only implemented for binary tournament!")
+    if algorithm.tournament_type != "comp_by_dom_and_crowding":
+        return _tournament_loop(pop, P, algorithm)
+    members = list(pop)
+    cv = np.array([ind.CV[0] for ind in members], dtype=float)
+    F = np.array([ind.F for ind in members], dtype=float)
+    cd = [ind.data.get("crowding") for ind in members]
+    a, b = P[:, 0], P[:, 1]
+    S = np.full(n_tournaments, np.nan)
+    infeasible = (cv[a] > 0.0) | (cv[b] > 0.0)
+    a_lt, b_lt = cv[a] < cv[b], cv[b] < cv[a]
+    S[infeasible & a_lt] = a[infeasible & a_lt]
+    S[infeasible & b_lt] = b[infeasible & b_lt]
+    tie = infeasible & ~a_lt & ~b_lt
+    better_a = (F[a] < F[b]).any(axis=1)
+    better_b = (F[b] < F[a]).any(axis=1)
+    dom_a = ~infeasible & better_a & ~better_b
+    dom_b = ~infeasible & better_b & ~better_a
+    S[dom_a], S[dom_b] = a[dom_a], b[dom_b]
+    open_ = ~infeasible & ~dom_a & ~dom_b
+    rows = np.flatnonzero(open_)
+    if any(cd[a[i]] is None or cd[b[i]] is None for i in rows):
+        return _tournament_loop(pop, P, algorithm)
+    crowd = np.array([np.nan if c is None else c for c in cd], dtype=float)
+    c_gt, c_lt = crowd[a] > crowd[b], crowd[a] < crowd[b]
+    S[open_ & c_gt] = a[open_ & c_gt]
+    S[open_ & c_lt] = b[open_ & c_lt]
+    tie |= open_ & ~c_gt & ~c_lt
+    rs = algorithm.random_state
+    for i in np.flatnonzero(tie):           # pymoo's compare: random_state.choice([a, b])
+        S[i] = rs.choice([a[i], b[i]])
+    return S[:, None].astype(int, copy=False)
+
+
+def _tournament_loop(pop, P, algorithm):
+    """pymoo's ``nsga2.binary_tournament``, pair by pair, each member's attributes
+    read once per pair."""
+    n_tournaments, n_parents = P.shape
     tournament_type = algorithm.tournament_type
     S = np.full(n_tournaments, np.nan)
     for i in range(n_tournaments):
