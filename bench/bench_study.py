@@ -286,6 +286,8 @@ PHASES = (
     ("pymoo.core.algorithm:Algorithm", "ask", "mating"),
     ("optiride.study.generation", "ask", "mating"),
     ("optiride.study.generation", "evaluate", "evaluator_bookkeeping"),
+    ("optiride.study.generation", "tell", "tell_bookkeeping"),
+    ("optiride.study.generation", "_set_optimum", "set_optimum"),
     ("pymoo.core.algorithm:Algorithm", "tell", "tell_bookkeeping"),
     ("pymoo.algorithms.base.genetic:GeneticAlgorithm", "_advance", "survival"),
     ("pymoo.core.algorithm:Algorithm", "_set_optimum", "set_optimum"),
@@ -368,18 +370,19 @@ def _plain_bookkeeping():
     from optiride.study import archive, archive_reference, generation, nsga2_columns, run
 
     saved = (archive.ArchiveCallback, run.history_row, nsga2_columns.operators,
-             generation.ask, generation.evaluate)
+             generation.ask, generation.evaluate, generation.tell)
     archive.ArchiveCallback = archive_reference.ReferenceArchiveCallback
     run.history_row = archive_reference.reference_history_row
     nsga2_columns.operators = dict                  # NSGA2's own operators
     generation.ask = lambda algo: algo.ask()        # pymoo's ask and evaluator
     generation.evaluate = lambda algo, problem, pop: algo.evaluator.eval(
         problem, pop, algorithm=algo)
+    generation.tell = lambda algo, pop: algo.tell(infills=pop)
     try:
         yield
     finally:
         (archive.ArchiveCallback, run.history_row, nsga2_columns.operators,
-         generation.ask, generation.evaluate) = saved
+         generation.ask, generation.evaluate, generation.tell) = saved
 
 
 def _recording_offspring(notify, copy):

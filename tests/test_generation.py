@@ -1,9 +1,9 @@
-"""NSGA-II's mating and the evaluator on arrays (``optiride.study.generation``) do what
-pymoo's ``ask`` and ``Evaluator.eval`` do: after every generation the pickled algorithm
-(population, archive, evaluator, random Generator, every member's attributes) is the
-same bytes, on a test problem with ties and infeasible members and on the paper
-problem's real generations; and the constraint violations set at evaluation are
-pymoo's ``calc_cv``."""
+"""NSGA-II's mating, the evaluator and tell on arrays (``optiride.study.generation``)
+do what pymoo's ``ask``, ``Evaluator.eval`` and ``tell`` do: after every generation
+the pickled algorithm (population, archive, evaluator, random Generator, every
+member's attributes) is the same bytes, on a test problem with ties, repeated designs
+and infeasible members and on the paper problem's real generations; and the
+constraint violations set at evaluation are pymoo's ``calc_cv``."""
 
 import numpy as np
 import pytest
@@ -39,7 +39,7 @@ class Constrained(Problem):
 
 def _pickles(algo, problem, n_gen, arrays, seed=4):
     """The pickled algorithm after each of ``n_gen`` generations, made with pymoo's
-    ask and evaluator (``arrays`` False) or ``generation``'s (the wall-clock time of
+    ask, evaluator and tell (``arrays`` False) or ``generation``'s (the wall-clock time of
     the first ask left out)."""
     algo.setup(problem, seed=seed, termination=NoTermination())
     out = []
@@ -47,10 +47,11 @@ def _pickles(algo, problem, n_gen, arrays, seed=4):
         if arrays:
             pop = generation.ask(algo)
             generation.evaluate(algo, problem, pop)
+            generation.tell(algo, pop)
         else:
             pop = algo.ask()
             algo.evaluator.eval(problem, pop, algorithm=algo)
-        algo.tell(infills=pop)
+            algo.tell(infills=pop)
         algo.start_time = 0.0          # (the first ask's wall clock, in every pickle)
         out.append(dumps(algo))
     return out
@@ -117,7 +118,7 @@ def test_other_algorithms_take_pymoos_own_ask():
         assert not generation._pymoo_nsga2(algo), name
         pop = generation.ask(algo)
         generation.evaluate(algo, problem, pop)
-        algo.tell(infills=pop)
+        generation.tell(algo, pop)
         assert generation._pymoo_nsga2(algo) == (name == "nsga2"), name
 
 

@@ -153,9 +153,11 @@ def _columns(pop):
     """(X, F, feasible) of a Population's members, each attribute read once per member
     (the values of ``pop.get("X")``, ``pop.get("F")`` and ``pop.get("FEAS")``, which
     evaluate each property twice and loop three times)."""
+    from .nsga2_columns import feasible
+
     members = list(pop)
     return (np.array([ind.X for ind in members]), np.array([ind.F for ind in members]),
-            np.array([ind.FEAS for ind in members], bool).reshape(-1))
+            feasible(members))
 
 
 def _thinned_all(k, aF, cap):

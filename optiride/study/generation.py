@@ -14,6 +14,8 @@ order, and the Individuals made once at the end as pymoo makes them:
   (``Mating`` of a binary ``TournamentSelection``, ``SBX``, ``PM``, ``NoRepair`` and
   the ``DefaultDuplicateElimination``), any other algorithm or operator through
   pymoo's own ``ask``;
+* ``tell(algorithm, infills)``: ``algorithm.tell(infills=infills)`` with NSGA-II's
+  optimum read member by member once;
 * ``evaluate(algorithm, problem, pop)``: ``algorithm.evaluator.eval(problem, pop,
   algorithm=algorithm)`` of pymoo's ``Evaluator``, which also sets each member's
   constraint violation (``Individual.CV``, pymoo's ``calc_cv`` of the default
@@ -34,7 +36,7 @@ from pymoo.core.population import Population
 from pymoo.core.variable import get
 from pymoo.util.misc import cdist, random_permutations
 
-from .nsga2_columns import binary_tournament, x_of
+from .nsga2_columns import binary_tournament, feasible, x_of
 
 
 def _pymoo_nsga2(algorithm):
@@ -101,6 +103,44 @@ def ask(algorithm):
     return Population.create(*members)
 
 
+def tell(algorithm, infills):
+    """``algorithm.tell(infills=infills)``: pymoo's ``advance`` (survival, optimum,
+    termination, display, callback, the iteration count) with NSGA-II's optimum
+    (``NSGA2._set_optimum``) read member by member once (``_set_optimum``); any other
+    algorithm, or one that keeps pymoo's history, through pymoo's own ``tell``."""
+    a = algorithm
+    if not _pymoo_nsga2(a) or a.save_history:
+        return a.tell(infills=infills)
+    a.off = infills                                   # Algorithm.advance
+    val = a._advance(infills=infills)
+    if val is None or val:                            # Algorithm._post_advance
+        _set_optimum(a)
+        a.termination.update(a)
+        a.display(a)
+        a.callback(a)
+        a.n_iter += 1
+    if a.termination.has_terminated():
+        a.finalize()
+        ret = a.result()
+    else:
+        ret = a.opt
+    if a.archive is not None and infills is not None:
+        a.archive = a.archive.add(infills)
+    return ret
+
+
+def _set_optimum(algorithm):
+    """NSGA2._set_optimum: the population's first front if it has a feasible member,
+    else its least infeasible member."""
+    pop = algorithm.pop
+    members = list(pop)
+    CV = np.array([ind.CV for ind in members])
+    if not np.any(feasible(members, CV)):
+        algorithm.opt = pop[[np.argmin(CV)]]
+    else:
+        algorithm.opt = pop[np.array([ind.data.get("rank") for ind in members]) == 0]
+
+
 def _mate(algorithm, problem, pop, X, n_offsprings, rs):
     """Mating._do on arrays: the design vectors (n, n_var) of the children of
     ``ceil(n_offsprings / 2)`` tournaments' pairs after SBX and PM."""
@@ -156,16 +196,13 @@ def _close(D, eps):
     return np.any(D <= eps, axis=1)
 
 
+_DEFAULT_CV_CONFIG = Individual.default_config()
+
+
 def _default_cv_config(config):
     """Whether an Individual's CV ``config`` is pymoo's default (cached, sums of the
     positive parts, no scale or power)."""
-    if not isinstance(config, dict) or config.get("cache") is not True \
-            or config.get("cv_eps", 0.0) != 0.0:
-        return False
-    ieq, eq = config.get("cv_ieq"), config.get("cv_eq")
-    return (isinstance(ieq, dict) and isinstance(eq, dict)
-            and ieq == {"scale": None, "eps": 0.0, "pow": None, "func": np.sum}
-            and eq == {"scale": None, "eps": 1e-4, "pow": None, "func": np.sum})
+    return config is not None and config == _DEFAULT_CV_CONFIG
 
 
 def _violations(G, H, n):
@@ -228,22 +265,31 @@ def evaluate(algorithm, problem, pop):
 
 
 def _set_violations(members):
-    """Each member's ``_CV`` as ``Individual.CV`` computes it on first read (members
-    of a non-default CV configuration, or already holding one, are left as they are)."""
+    """Each member's ``_CV`` as ``Individual.CV`` computes it on first read (left to
+    that read for members of another CV configuration, already holding one, or with
+    constraints that are not 1-d float arrays of one length)."""
     rows = [ind for ind in members if ind._CV is None and _default_cv_config(ind.config)]
     if not rows:
         return
-    shapes = {(None if ind.G is None else np.shape(ind.G),
-               None if ind.H is None else np.shape(ind.H)) for ind in rows}
-    if len(shapes) != 1:
+    G = _stacked([ind.G for ind in rows])
+    H = _stacked([ind.H for ind in rows])
+    if G is False or H is False:
         return
-    (gs, hs), = shapes
-    if (gs is not None and len(gs) != 1) or (hs is not None and len(hs) != 1):
-        return                                  # (calc_cv of 2-d constraints: per row)
-    G = None if gs is None else np.array([ind.G for ind in rows], dtype=float).reshape(
-        len(rows), gs[0])
-    H = None if hs is None else np.array([ind.H for ind in rows], dtype=float).reshape(
-        len(rows), hs[0])
     cv = _violations(G, H, len(rows))
     for ind, v in zip(rows, cv):
         ind._CV = np.array([v])
+
+
+def _stacked(values):
+    """1-d float64 arrays of one length as rows of an (n, k) array; None if all are
+    None; False for anything else."""
+    if all(v is None for v in values):
+        return None
+    first = values[0]
+    if not isinstance(first, np.ndarray) or first.ndim != 1 or first.dtype != np.float64:
+        return False
+    k = len(first)
+    if any(type(v) is not np.ndarray or v.shape != (k,) or v.dtype != np.float64
+           for v in values):
+        return False
+    return np.array(values).reshape(len(values), k)

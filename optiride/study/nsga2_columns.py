@@ -9,7 +9,8 @@ the attributes read once per member, the same arithmetic and the same random dra
 * ``ColumnRankAndCrowding``: the survival (``Survival.do``, ``split_by_feasibility``,
   ``RankAndCrowding._do``);
 * ``binary_tournament``: NSGA-II's tournament (``pymoo.algorithms.moo.nsga2``);
-* ``x_of``: the design vectors the duplicate elimination compares.
+* ``x_of``: the design vectors the duplicate elimination compares;
+* ``feasible``: the members' ``FEAS`` from their violations.
 
 ``operators()`` gives them as NSGA2's arguments. ``tests/test_nsga2_columns.py`` holds
 runs with them to runs with pymoo's, member for member and random state for random
@@ -41,6 +42,17 @@ def operators():
 def x_of(pop):
     """The design vectors of ``pop``'s members (``pop.get("X")``)."""
     return np.array([ind.X for ind in pop])
+
+
+def feasible(members, CV=None):
+    """Each member's ``Individual.FEAS`` (its violation at most its ``cv_eps``) as a
+    1-d bool array, from the violations ``CV`` (n, 1) if already read."""
+    if CV is None:
+        CV = np.array([ind.CV for ind in members])
+    if CV.ndim != 2 or CV.shape[1] != 1:
+        return np.array([ind.FEAS for ind in members], bool).reshape(-1)
+    eps = np.array([ind.config.get("cv_eps", 0.0) for ind in members], dtype=float)
+    return CV[:, 0] <= eps
 
 
 def binary_tournament(pop, P, algorithm, **kwargs):
@@ -137,7 +149,7 @@ class ColumnRankAndCrowding(RankAndCrowding):
         if self.filter_infeasible and problem.has_constraints():
             members = list(pop)
             CV = np.array([ind.CV for ind in members])
-            b = np.array([ind.FEAS for ind in members])
+            b = feasible(members, CV)
             feas, infeas = np.where(b)[0], np.where(~b)[0]
             infeas = infeas[np.argsort(CV[infeas, 0])]
             if len(feas) == 0:

@@ -147,8 +147,10 @@ def history_row(problem, algorithm, generation, elapsed_s):
         Ff = F[feas] if len(F) else F
         summary = (len(F), _lowest(Ff, columns), hypervolume(Ff, reference))
     n_front, lowest, hv = summary
-    # (the population's feasible members: each one's FEAS read once)
-    n_feasible = sum(int(np.count_nonzero(ind.FEAS)) for ind in algorithm.pop)
+    from .nsga2_columns import feasible
+
+    # (the population's feasible members: each one's violation read once)
+    n_feasible = int(np.count_nonzero(feasible(list(algorithm.pop))))
     row = {"generation": int(generation), "n_eval": int(algorithm.evaluator.n_eval),
            "n_front": int(n_front), "n_feasible": int(n_feasible)}
     row.update({f"best_{c}": v for c, v in zip(columns, lowest)})

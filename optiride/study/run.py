@@ -9,7 +9,7 @@ wall-clock time), progress, checkpoints and signals::
         algorithm.evaluator.eval(problem, pop, algorithm=algorithm)   # ONE simulator call
         algorithm.tell(infills=pop)
 
-(``ask`` and the evaluation through ``optiride.study.generation``: pymoo's steps on
+(``ask``, the evaluation and ``tell`` through ``optiride.study.generation``: pymoo's steps on
 arrays, the same states.)
 
 After every generation a restore point of the algorithm is kept (``restore``); at every
@@ -516,7 +516,7 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log, vali
                 generation.evaluate(algo, problem, pop)
                 with stop.held():   # the update: a restore point cannot undo half of it
                     updating = True
-                    algo.tell(infills=pop)
+                    generation.tell(algo, pop)
                     for a in getattr(problem, "last_approximations", ()):
                         if a not in approx:
                             approx.append(a)
