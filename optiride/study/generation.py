@@ -39,30 +39,44 @@ from pymoo.util.misc import cdist, random_permutations
 from .nsga2_columns import binary_tournament, feasible, x_of
 
 
+_CLASSES = {}
+
+
+def _classes():
+    """pymoo's classes that ``_pymoo_nsga2`` checks (imported once)."""
+    if not _CLASSES:
+        from pymoo.algorithms.moo.nsga2 import NSGA2, binary_tournament as pymoo_tournament
+        from pymoo.core.duplicate import DefaultDuplicateElimination, default_attr
+        from pymoo.core.mating import Mating
+        from pymoo.core.repair import NoRepair
+        from pymoo.operators.crossover.sbx import SBX
+        from pymoo.operators.mutation.pm import PM
+        from pymoo.operators.selection.tournament import TournamentSelection
+
+        _CLASSES.update(NSGA2=NSGA2, Mating=Mating, NoRepair=NoRepair, SBX=SBX, PM=PM,
+                        TournamentSelection=TournamentSelection,
+                        DefaultDuplicateElimination=DefaultDuplicateElimination,
+                        tournaments=(binary_tournament, pymoo_tournament),
+                        attrs=(x_of, default_attr))
+    return _CLASSES
+
+
 def _pymoo_nsga2(algorithm):
     """Whether ``algorithm`` is an initialised NSGA-II with the operators ``ask``
     follows step by step (anything else takes pymoo's ``ask``)."""
-    from pymoo.algorithms.moo.nsga2 import NSGA2, binary_tournament as pymoo_tournament
-    from pymoo.core.duplicate import DefaultDuplicateElimination, default_attr
-    from pymoo.core.mating import Mating
-    from pymoo.core.repair import NoRepair
-    from pymoo.operators.crossover.sbx import SBX
-    from pymoo.operators.mutation.pm import PM
-    from pymoo.operators.selection.tournament import TournamentSelection
-
-    if type(algorithm) is not NSGA2 or not algorithm.is_initialized:
+    c = _classes()
+    if type(algorithm) is not c["NSGA2"] or not algorithm.is_initialized:
         return False
     m = getattr(algorithm, "mating", None)
-    if type(m) is not Mating:
+    if type(m) is not c["Mating"]:
         return False
     sel, cx, mut, rep, dup = (m.selection, m.crossover, m.mutation, m.repair,
                               m.eliminate_duplicates)
-    return (type(sel) is TournamentSelection and sel.pressure == 2
-            and sel.func_comp in (binary_tournament, pymoo_tournament)
-            and type(cx) is SBX and cx.n_parents == 2 and cx.n_offsprings == 2
-            and type(mut) is PM and type(rep) is NoRepair
-            and type(dup) is DefaultDuplicateElimination
-            and dup.func in (x_of, default_attr)
+    return (type(sel) is c["TournamentSelection"] and sel.pressure == 2
+            and sel.func_comp in c["tournaments"]
+            and type(cx) is c["SBX"] and cx.n_parents == 2 and cx.n_offsprings == 2
+            and type(mut) is c["PM"] and type(rep) is c["NoRepair"]
+            and type(dup) is c["DefaultDuplicateElimination"] and dup.func in c["attrs"]
             and all(op.vtype is None and op.repair is None for op in (sel, cx, mut, rep))
             and len(algorithm.pop) > 0)
 
@@ -220,6 +234,10 @@ def _violations(G, H, n):
     return ieq + eq
 
 
+#: Individual's properties whose setter only sets ``_<name>`` (pymoo 0.6.2)
+_PLAIN_SETTERS = ("X", "F", "G", "H")
+
+
 def evaluate(algorithm, problem, pop):
     """``algorithm.evaluator.eval(problem, pop, algorithm=algorithm)`` of pymoo's
     ``Evaluator`` with the values set column by column, and each evaluated member's
@@ -247,14 +265,21 @@ def evaluate(algorithm, problem, pop):
             if iterable and len(values) != len(todo):
                 raise Exception("Population Set Attribute Error: Number of values and "
                                 "population size do not match!")
-            own = hasattr(Individual, key)       # Individual.set: attribute or data
-            for i, ind in enumerate(todo):
-                v = values[i] if iterable else values
-                if isinstance(v, np.ndarray) and not v.flags["OWNDATA"]:
-                    v = v.copy()
-                if own:
+            if isinstance(values, np.ndarray) and values.ndim >= 2:
+                rows = [row.copy() for row in values]   # (each row a view: copied)
+            else:
+                rows = [values[i] if iterable else values for i in range(len(todo))]
+                rows = [v.copy() if isinstance(v, np.ndarray) and not v.flags["OWNDATA"]
+                        else v for v in rows]
+            if key in _PLAIN_SETTERS:                 # Individual.set: the property's
+                slot = "_" + key                      # setter, which sets _<key>
+                for ind, v in zip(todo, rows):
+                    ind.__dict__[slot] = v
+            elif hasattr(Individual, key):
+                for ind, v in zip(todo, rows):
                     setattr(ind, key, v)
-                else:
+            else:
+                for ind, v in zip(todo, rows):
                     ind.data[key] = v
         keys = out.keys()
         for ind in todo:
