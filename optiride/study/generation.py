@@ -36,7 +36,8 @@ from pymoo.core.population import Population
 from pymoo.core.variable import get
 from pymoo.util.misc import cdist, random_permutations
 
-from .nsga2_columns import binary_tournament, feasible, x_of
+from .nsga2_columns import (binary_tournament, feasible, tournament_columns, tournament_of,
+                            x_of)
 
 
 _CLASSES = {}
@@ -94,8 +95,11 @@ def ask(algorithm):
     off = X[:0]
     n_infills = 0
     # pymoo's InfillCriterion.do: mate, repair, drop duplicates, until n_off are made
+    columns = None                                  # the tournament's, read once
+    if algorithm.tournament_type == "comp_by_dom_and_crowding":
+        columns = tournament_columns(pop)
     while len(off) < n_off:
-        new = _mate(algorithm, problem, pop, X, n_off - len(off), rs)
+        new = _mate(algorithm, problem, pop, X, n_off - len(off), rs, columns)
         new = _unique(new, m.eliminate_duplicates.epsilon, X, off)
         if len(off) + len(new) > n_off:
             new = new[:n_off - len(off)]
@@ -155,9 +159,10 @@ def _set_optimum(algorithm):
         algorithm.opt = pop[np.array([ind.data.get("rank") for ind in members]) == 0]
 
 
-def _mate(algorithm, problem, pop, X, n_offsprings, rs):
+def _mate(algorithm, problem, pop, X, n_offsprings, rs, columns=None):
     """Mating._do on arrays: the design vectors (n, n_var) of the children of
-    ``ceil(n_offsprings / 2)`` tournaments' pairs after SBX and PM."""
+    ``ceil(n_offsprings / 2)`` tournaments' pairs after SBX and PM. ``columns``: the
+    population's ``tournament_columns`` (None: the selection's own comparison)."""
     m = algorithm.mating
     sel, cx, mut = m.selection, m.crossover, m.mutation
     n_matings = math.ceil(n_offsprings / cx.n_offsprings)
@@ -166,7 +171,9 @@ def _mate(algorithm, problem, pop, X, n_offsprings, rs):
     n_perms = math.ceil(n_random / len(pop))
     P = random_permutations(n_perms, len(pop), random_state=rs)[:n_random]
     P = np.reshape(P, (n_matings * cx.n_parents, sel.pressure))
-    S = sel.func_comp(pop, P, random_state=rs, algorithm=algorithm)
+    S = None if columns is None else tournament_of(columns, P, algorithm)
+    if S is None:
+        S = sel.func_comp(pop, P, random_state=rs, algorithm=algorithm)
     S = np.reshape(S, (n_matings, cx.n_parents))
     # Crossover.do (parents' X as (n_parents, n_matings, n_var))
     Xpar = np.swapaxes(X[S], 0, 1)

@@ -70,10 +70,25 @@ def binary_tournament(pop, P, algorithm, **kwargs):
         raise ValueError("Only implemented for binary tournament!")
     if algorithm.tournament_type != "comp_by_dom_and_crowding":
         return _tournament_loop(pop, P, algorithm)
+    S = tournament_of(tournament_columns(pop), P, algorithm)
+    return _tournament_loop(pop, P, algorithm) if S is None else S
+
+
+def tournament_columns(pop):
+    """What NSGA-II's tournament compares of each member of ``pop``: violations (n,),
+    objectives (n, n_obj) and crowding distances (a list, None where a member has
+    none)."""
     members = list(pop)
-    cv = np.array([ind.CV[0] for ind in members], dtype=float)
-    F = np.array([ind.F for ind in members], dtype=float)
-    cd = [ind.data.get("crowding") for ind in members]
+    return (np.array([ind.CV[0] for ind in members], dtype=float),
+            np.array([ind.F for ind in members], dtype=float),
+            [ind.data.get("crowding") for ind in members])
+
+
+def tournament_of(columns, P, algorithm):
+    """``binary_tournament`` (domination and crowding) on ``tournament_columns``: the
+    winners (n, 1), or None when a compared member has no crowding distance."""
+    cv, F, cd = columns
+    n_tournaments = len(P)
     a, b = P[:, 0], P[:, 1]
     S = np.full(n_tournaments, np.nan)
     infeasible = (cv[a] > 0.0) | (cv[b] > 0.0)
@@ -89,7 +104,7 @@ def binary_tournament(pop, P, algorithm, **kwargs):
     open_ = ~infeasible & ~dom_a & ~dom_b
     rows = np.flatnonzero(open_)
     if any(cd[a[i]] is None or cd[b[i]] is None for i in rows):
-        return _tournament_loop(pop, P, algorithm)
+        return None
     crowd = np.array([np.nan if c is None else c for c in cd], dtype=float)
     c_gt, c_lt = crowd[a] > crowd[b], crowd[a] < crowd[b]
     S[open_ & c_gt] = a[open_ & c_gt]
