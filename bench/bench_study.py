@@ -425,8 +425,12 @@ def optimiser_phases(n_gen=1000, pop=64, plain=False, record=None):
                 wall = time.perf_counter() - t0
             finally:
                 ArchiveCallback.notify = notify
+        digests = _digests(Path(tmp) / "run")
+    import optiride
+
     out = {"generations": n_gen, "population": pop, "plain_bookkeeping": plain,
-           "wall_s": wall}
+           "wall_s": wall, "optiride_source": str(Path(optiride.__file__).parent),
+           **digests}
     for label, acc in (("", seconds), ("cpu_", cpu)):
         acc.pop("recording", None)
         ms = {k: 1e3 * v / n_gen for k, v in sorted(acc.items())}
@@ -509,6 +513,74 @@ def archive_replay(offspring, pop=64, rounds=3):
             "load_average_1min_start": load0, "load_average_1min_end": _load()}
 
 
+def _digests(folder):
+    """sha256 of a run's front.csv and of its history.csv without the wall-clock
+    column (``elapsed_s``), which no two runs share."""
+    import csv
+    import hashlib
+
+    rows = list(csv.reader(io.StringIO((folder / "history.csv").read_text())))
+    j = rows[0].index("elapsed_s")
+    history = "\n".join(",".join(r[:j] + r[j + 1:]) for r in rows)
+    return {"front_sha256": hashlib.sha256((folder / "front.csv").read_bytes()).hexdigest(),
+            "history_sha256": hashlib.sha256(history.encode()).hexdigest()}
+
+
+def _phases_of_tree(tree, n_gen, pop):
+    """``optimiser_phases`` of the optiride in the source tree ``tree`` (another
+    revision: a ``git worktree``), timed by this script's phase timers in a process of
+    its own with ``tree`` first on its path (phases the other revision lacks are
+    not timed; their time stays in the phase that calls them)."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(Path(tree).resolve()))
+    done = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--only", "optimiser",
+                           "--optimiser-sides", "current", "--optimiser-gens", str(n_gen),
+                           "--json"], env=env, capture_output=True, text=True, check=True)
+    r = json.loads(done.stdout)["optimiser"]["incremental"]
+    if not r["optiride_source"].startswith(str(Path(tree).resolve())):
+        raise RuntimeError(f"the baseline ran {r['optiride_source']}, not {tree}")
+    return r
+
+
+def optimiser_against(tree, n_gen=1000, pop=64, rounds=2):
+    """This revision's optimiser phases beside those of the source tree ``tree``,
+    alternating (baseline, current) ``rounds`` times at the same load: each round's
+    figures, the best (smallest outside-the-kernel time) of each side, their ratio,
+    and whether every run wrote the same front.csv and history.csv."""
+    from optiride.provenance import git_revision
+
+    runs = {"baseline": [], "current": []}
+    for _ in range(rounds):
+        runs["baseline"].append(_phases_of_tree(tree, n_gen, pop))
+        runs["current"].append(optimiser_phases(n_gen, pop))
+    best = {k: min(v, key=lambda r: r["outside_kernel_ms_per_generation"])
+            for k, v in runs.items()}
+    every = runs["baseline"] + runs["current"]
+    return {"baseline_tree": str(tree), "baseline_revision": _tree_revision(tree),
+            "current_revision": git_revision(), "rounds": rounds, "runs": runs,
+            "baseline_outside_kernel_ms": best["baseline"]["outside_kernel_ms_per_generation"],
+            "current_outside_kernel_ms": best["current"]["outside_kernel_ms_per_generation"],
+            "baseline_outside_kernel_cpu_ms":
+                min(r["cpu_outside_kernel_ms_per_generation"] for r in runs["baseline"]),
+            "current_outside_kernel_cpu_ms":
+                min(r["cpu_outside_kernel_ms_per_generation"] for r in runs["current"]),
+            "baseline_over_current": best["baseline"]["outside_kernel_ms_per_generation"]
+            / best["current"]["outside_kernel_ms_per_generation"],
+            "same_bits": len({(r["front_sha256"], r["history_sha256"]) for r in every}) == 1}
+
+
+def _tree_revision(tree):
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "-C", str(tree), "rev-parse", "HEAD"], check=True,
+                              capture_output=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
 def optimiser(n_gen=1000, pop=64):
     """The optimiser's own time (module doc): the loop's phases with the plain and with
     the incremental archive and history, one run each in this process, and the two
@@ -529,6 +601,15 @@ def main(argv=None):
     ap.add_argument("--only", choices=sorted(CASES) + ["kernel", "optimiser"])
     ap.add_argument("--optimiser-gens", type=int, default=1000, metavar="N",
                     help="generations of the optimiser's timed runs (default 1000)")
+    ap.add_argument("--optimiser-sides", choices=("both", "current"), default="both",
+                    help="the optimiser's runs: the plain and the current code with the "
+                         "archive replay (both), or the current code alone")
+    ap.add_argument("--baseline-tree", metavar="PATH",
+                    help="with --only optimiser: also time the optimiser of the source "
+                         "tree PATH (another revision's checkout), alternating with this "
+                         "one's")
+    ap.add_argument("--rounds", type=int, default=2, metavar="R",
+                    help="rounds of the --baseline-tree comparison (default 2)")
     ap.add_argument("--sustain", type=float, default=60.0, metavar="S",
                     help="seconds of the sustained runs (0: none)")
     ap.add_argument("--save", metavar="PATH")
@@ -550,7 +631,16 @@ def main(argv=None):
     result["lane_waste_pop100"] = lanes(100)["lane_waste"]
     result["lane_waste_max_16_10000"] = max(lanes(p)["lane_waste"] for p in range(16, 10001))
     result["lane_waste_max_133_10000"] = max(lanes(p)["lane_waste"] for p in range(133, 10001))
-    if a.only in (None, "optimiser"):
+    if a.only in (None, "optimiser") and a.optimiser_sides == "current":
+        opt = result["optimiser"] = {"incremental": optimiser_phases(a.optimiser_gens)}
+    elif a.only in (None, "optimiser") and a.baseline_tree:
+        against = result["optimiser_against_baseline"] = optimiser_against(
+            a.baseline_tree, a.optimiser_gens, rounds=a.rounds)
+        for key in ("baseline_outside_kernel_ms", "current_outside_kernel_ms",
+                    "baseline_outside_kernel_cpu_ms", "current_outside_kernel_cpu_ms",
+                    "baseline_over_current", "same_bits"):
+            result[f"optimiser_{key}"] = against[key]
+    elif a.only in (None, "optimiser"):
         opt = result["optimiser"] = optimiser(a.optimiser_gens)
         new = opt["incremental"]
         for phase, ms in new["phases_ms_per_generation"].items():
@@ -592,7 +682,7 @@ def main(argv=None):
           f"{result['lane_waste_max_133_10000']:.3f}")
     if "optimiser" in result:
         opt = result["optimiser"]
-        for side in ("plain", "incremental"):
+        for side in [k for k in ("plain", "incremental") if k in opt]:
             r = opt[side]
             ph = "  ".join(f"{k} {v:.2f}" for k, v in r["phases_ms_per_generation"].items())
             print(f"optimiser ({side} archive and history), {r['generations']} generations of "
@@ -602,11 +692,22 @@ def main(argv=None):
                   f"{r['kernel_ms_per_generation']:.2f}), load "
                   f"{r['load_average_1min_start']:.1f} -> {r['load_average_1min_end']:.1f}")
             print(f"{'':8s} ms a generation: {ph}")
-        rp = opt["archive_replay"]
-        print(f"{'':8s} archive and hypervolume replayed on the same offspring: plain "
-              f"{rp['plain_ms_per_generation']:.3f}, incremental "
-              f"{rp['incremental_ms_per_generation']:.3f} ms a generation, ratio "
-              f"{rp['plain_over_incremental']:.2f}, same bits {rp['same_bits']}")
+        rp = opt.get("archive_replay")
+        if rp:
+            print(f"{'':8s} archive and hypervolume replayed on the same offspring: plain "
+                  f"{rp['plain_ms_per_generation']:.3f}, incremental "
+                  f"{rp['incremental_ms_per_generation']:.3f} ms a generation, ratio "
+                  f"{rp['plain_over_incremental']:.2f}, same bits {rp['same_bits']}")
+    if "optimiser_against_baseline" in result:
+        ag = result["optimiser_against_baseline"]
+        for side in ("baseline", "current"):
+            for r in ag["runs"][side]:
+                print(f"optimiser ({side}, {r['optiride_source']}): outside the kernel "
+                      f"{r['outside_kernel_ms_per_generation']:.2f} ms a generation "
+                      f"({r['cpu_outside_kernel_ms_per_generation']:.2f} ms of CPU), load "
+                      f"{r['load_average_1min_start']:.1f} -> {r['load_average_1min_end']:.1f}")
+        print(f"{'':8s} baseline_over_current {ag['baseline_over_current']:.2f}, same bits "
+              f"{ag['same_bits']}")
     for n, r in result["cases"].items():
         print(f"{n:8s} {r['wall_s']:7.1f} s ({r['cpu_s']:.0f} CPU s)  "
               f"{r['evaluations_per_s']:7.1f} evaluations/s  "
