@@ -54,6 +54,40 @@ def test_update_rows_equal_the_reference_at_every_generation(seed, levels, cap):
     assert changed > 5                   # the sequences do exercise the update
 
 
+@pytest.mark.parametrize("seed,levels", [(0, 3), (1, 6), (2, 0), (3, 0)])
+def test_non_dominated_equals_the_pairwise_comparisons(seed, levels):
+    """The archive's and the candidates' survivors by the union's non-dominated sweep
+    (``archive._non_dominated``) equal the plain pairwise comparisons
+    (``archive._dominated_by``): archives of mutually non-dominated points (on a
+    sphere, or on a coarse grid with equal objective vectors), candidates that
+    dominate some, are dominated by some, tie with some; and with a NaN (the pairwise
+    path itself)."""
+    rng = np.random.default_rng(seed)
+
+    def points(n):
+        P = np.abs(rng.normal(size=(n, 3)))
+        P /= np.linalg.norm(P, axis=1)[:, None]
+        return np.round(P * levels) / levels if levels else P
+
+    for _ in range(20):
+        aF = points(200)
+        aF = aF[~archive._dominated_by(aF, aF)]          # mutually non-dominated
+        cF = np.concatenate([points(40) * rng.uniform(0.97, 1.03, size=(40, 1)),
+                             aF[rng.integers(0, len(aF), 5)]])   # and exact ties
+        new_ok = ~archive._dominated_by(cF, cF) & ~archive._dominated_by(cF, aF)
+        old_ok = ~archive._dominated_by(aF, cF[new_ok])
+        got_old, got_new = archive._non_dominated(aF, cF)
+        np.testing.assert_array_equal(got_new, new_ok)
+        np.testing.assert_array_equal(got_old, old_ok)
+        _, alone = archive._non_dominated(None, cF)
+        np.testing.assert_array_equal(alone, ~archive._dominated_by(cF, cF))
+    assert new_ok.any() and not new_ok.all() and not old_ok.all()
+    cF[0, 1] = np.nan
+    got_old, got_new = archive._non_dominated(aF, cF)
+    new_ok = ~archive._dominated_by(cF, cF) & ~archive._dominated_by(cF, aF)
+    np.testing.assert_array_equal(got_new, new_ok)
+
+
 def test_hypervolume_cache_gives_the_reference_bits():
     """history_row's hypervolume and best values equal the plain computation, through
     updates that change the archive and ones that leave it."""

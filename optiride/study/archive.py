@@ -90,6 +90,31 @@ def _dominated_by(A, B):
     return (le & lt).any(axis=1)
 
 
+def _non_dominated(aF, cF):
+    """Which archive members (rows of ``aF``, mutually non-dominated, or None) and
+    which candidates (rows of ``cF``) no row of the other set or of their own
+    dominates: (old_ok, new_ok) bool arrays.
+
+    The non-dominated points of the union (moocore's ``is_nondominated``, duplicates
+    all kept: equal objective vectors do not dominate one another), its sweep
+    O(n log n) for three objectives: the same sets as comparing the candidates with
+    each other and with the archive, then the archive with the candidates that
+    remain (``_dominated_by``), since dominance is transitive and no archive member
+    dominates another. ``_dominated_by`` itself where an objective is not finite."""
+    import moocore
+
+    k = 0 if aF is None else len(aF)
+    U = cF if k == 0 else np.concatenate([aF, cF])
+    if U.shape[1] >= 2 and np.isfinite(U).all():
+        nd = np.asarray(moocore.is_nondominated(U, keep_weakly=True), bool)
+        return nd[:k], nd[k:]
+    new_ok = ~_dominated_by(cF, cF)
+    if k:
+        new_ok &= ~_dominated_by(cF, aF)
+    old_ok = ~_dominated_by(aF, cF[new_ok]) if k else np.zeros(0, bool)
+    return old_ok, new_ok
+
+
 def _equal_rows(A, B):
     """Whether each row of ``A`` (n, d) equals some row of ``B`` (k, d) (float ==)."""
     eq = np.ones((len(A), len(B)), bool)
@@ -135,13 +160,11 @@ def update_rows(aX, aF, nX, nF, nfeas, cap):
     if len(cand) == 0:
         return _thinned_all(k, aF, cap)
     cF = nF[cand]
-    new_ok = ~_dominated_by(cF, cF)
-    if k:
-        new_ok &= ~_dominated_by(cF, aF)
+    old_ok, new_ok = _non_dominated(aF, cF)
     if not new_ok.any():
         return _thinned_all(k, aF, cap)
     cand, cF = cand[new_ok], cF[new_ok]
-    old = np.flatnonzero(~_dominated_by(aF, cF)) if k else np.arange(0)
+    old = np.flatnonzero(old_ok) if k else np.arange(0)
     keep = np.concatenate([old, k + cand])
     if len(keep) > cap:
         F = cF if k == 0 else np.concatenate([aF[old], cF])
