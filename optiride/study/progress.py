@@ -99,8 +99,11 @@ class ProgressStream:
     def show(self, line, generation, n_gen=None, fields=None):
         """Show the progress of ``generation`` (of ``n_gen`` if known), or not: ``line``
         off a terminal; on one, the live line with ``fields`` (the text after the
-        generation, default ``line``). Returns whether anything was written."""
+        generation, or a function that makes it; default ``line``). Returns whether
+        anything was written."""
         if self.tty:
+            if callable(fields):
+                fields = fields()
             self._live(generation, n_gen, line if fields is None else fields)
             return True
         now = self.clock()

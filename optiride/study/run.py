@@ -125,7 +125,8 @@ class RunLog:
     def __call__(self, line, generation=None, n_gen=None, fields=None):
         """Log ``line``; a progress line (``generation`` given) goes through the stream's
         own ``show`` when it has one (``optiride.study.progress.ProgressStream``), with
-        ``fields`` for its live line on a terminal."""
+        ``fields`` for its live line on a terminal (a string, or a function that makes
+        it, called only when the line is shown)."""
         from .checkpoint import atomic_write_text
 
         self.text += f"{now_iso()} {line}\n"
@@ -533,7 +534,8 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log, vali
                               time_s,
                               steady=(done - start_gen - 1, time.monotonic() - first_end)),
                     generation=done, n_gen=n_gen,
-                    fields=_live_fields(history[-1], n_gen, time_s, time.monotonic() - t0))
+                    fields=lambda: _live_fields(history[-1], n_gen, time_s,
+                                                time.monotonic() - t0))
                 warning = all_diverged_warning(problem, pop, done)
                 if warning:
                     log(warning)
