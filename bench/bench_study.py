@@ -284,6 +284,10 @@ def stacking(rounds=4, n=100):
 #: objectives; the rest of pymoo's evaluator and ``tell`` is their bookkeeping.
 PHASES = (
     ("pymoo.core.algorithm:Algorithm", "ask", "mating"),
+    ("optiride.study.generation", "ask", "mating"),
+    ("optiride.study.generation", "evaluate", "evaluator_bookkeeping"),
+    ("optiride.study.generation", "tell", "tell_bookkeeping"),
+    ("optiride.study.generation", "_set_optimum", "set_optimum"),
     ("pymoo.core.algorithm:Algorithm", "tell", "tell_bookkeeping"),
     ("pymoo.algorithms.base.genetic:GeneticAlgorithm", "_advance", "survival"),
     ("pymoo.core.algorithm:Algorithm", "_set_optimum", "set_optimum"),
@@ -311,31 +315,40 @@ PHASES = (
 
 
 @contextlib.contextmanager
-def _phase_timers(seconds):
-    """Time ``PHASES`` into ``seconds`` {phase: s}, each exclusive of the phases it
-    calls (a stack of open phases); the originals are put back on exit. Yields
-    ``timed(fn, phase)``, which times more functions the same way."""
+def _phase_timers(seconds, cpu=None):
+    """Time ``PHASES`` into ``seconds`` {phase: s} (wall clock) and ``cpu`` {phase: s}
+    (the CPU time of the calling thread, ``time.thread_time``: what the loop's own
+    work costs whatever else the machine runs; the kernel's other threads are not in
+    it), each exclusive of the phases it calls (a stack of open phases); the
+    originals are put back on exit. Yields ``timed(fn, phase)``, which times more
+    functions the same way."""
     import importlib
 
     stack, undo = [], []
+    cpu = {} if cpu is None else cpu
 
     def timed(fn, phase):
         def wrapper(*args, **kwargs):
             stack.append(phase)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.thread_time()
             try:
                 return fn(*args, **kwargs)
             finally:
-                dt = time.perf_counter() - t0
+                dt, dc = time.perf_counter() - t0, time.thread_time() - c0
                 stack.pop()
                 seconds[phase] = seconds.get(phase, 0.0) + dt
+                cpu[phase] = cpu.get(phase, 0.0) + dc
                 if stack:
                     seconds[stack[-1]] = seconds.get(stack[-1], 0.0) - dt
+                    cpu[stack[-1]] = cpu.get(stack[-1], 0.0) - dc
         return wrapper
 
     for where, name, phase in PHASES:
         module, _, cls = where.partition(":")
-        owner = importlib.import_module(module)
+        try:
+            owner = importlib.import_module(module)
+        except ImportError:               # (a revision without that module)
+            continue
         owner = getattr(owner, cls) if cls else owner
         if name not in vars(owner):
             continue                      # inherited: timed where it is defined
@@ -354,16 +367,22 @@ def _plain_bookkeeping():
     (``optiride.study.archive_reference``: the code before the incremental archive and
     the cached hypervolume) and pymoo's own NSGA-II operators (before
     ``optiride.study.nsga2_columns``)."""
-    from optiride.study import archive, archive_reference, nsga2_columns, run
+    from optiride.study import archive, archive_reference, generation, nsga2_columns, run
 
-    saved = archive.ArchiveCallback, run.history_row, nsga2_columns.operators
+    saved = (archive.ArchiveCallback, run.history_row, nsga2_columns.operators,
+             generation.ask, generation.evaluate, generation.tell)
     archive.ArchiveCallback = archive_reference.ReferenceArchiveCallback
     run.history_row = archive_reference.reference_history_row
     nsga2_columns.operators = dict                  # NSGA2's own operators
+    generation.ask = lambda algo: algo.ask()        # pymoo's ask and evaluator
+    generation.evaluate = lambda algo, problem, pop: algo.evaluator.eval(
+        problem, pop, algorithm=algo)
+    generation.tell = lambda algo, pop: algo.tell(infills=pop)
     try:
         yield
     finally:
-        archive.ArchiveCallback, run.history_row, nsga2_columns.operators = saved
+        (archive.ArchiveCallback, run.history_row, nsga2_columns.operators,
+         generation.ask, generation.evaluate, generation.tell) = saved
 
 
 def _recording_offspring(notify, copy):
@@ -386,7 +405,7 @@ def optimiser_phases(n_gen=1000, pop=64, plain=False, record=None):
     that receives each generation's offspring (X, F, G)."""
     from optiride.study.archive import ArchiveCallback
 
-    seconds = {}
+    seconds, cpu = {}, {}
 
     def copy(off):                  # timed as "recording", left out of the totals
         record.append(tuple(np.array(a) for a in off.get("X", "F", "G")))
@@ -395,7 +414,7 @@ def optimiser_phases(n_gen=1000, pop=64, plain=False, record=None):
         _run(["--problem", "paper", *WARM, "--out", str(Path(tmp) / "warm")])
         plain_ctx = _plain_bookkeeping() if plain else contextlib.nullcontext()
         load0 = _load()
-        with plain_ctx, _phase_timers(seconds) as timed:
+        with plain_ctx, _phase_timers(seconds, cpu) as timed:
             notify = ArchiveCallback.notify
             if record is not None:
                 ArchiveCallback.notify = _recording_offspring(notify, timed(copy, "recording"))
@@ -406,16 +425,26 @@ def optimiser_phases(n_gen=1000, pop=64, plain=False, record=None):
                 wall = time.perf_counter() - t0
             finally:
                 ArchiveCallback.notify = notify
-    seconds.pop("recording", None)
-    ms = {k: 1e3 * v / n_gen for k, v in sorted(seconds.items())}
-    loop = ms.pop("loop")           # what the loop itself did between the phases
-    total = loop + sum(ms.values())
-    ms["loop_other"] = loop
-    return {"generations": n_gen, "population": pop, "plain_bookkeeping": plain,
-            "wall_s": wall, "phases_ms_per_generation": ms,
-            "generation_ms": total, "kernel_ms_per_generation": ms.get("kernel", 0.0),
-            "outside_kernel_ms_per_generation": total - ms.get("kernel", 0.0),
-            "load_average_1min_start": load0, "load_average_1min_end": _load()}
+        digests = _digests(Path(tmp) / "run")
+    import optiride
+
+    out = {"generations": n_gen, "population": pop, "plain_bookkeeping": plain,
+           "wall_s": wall, "optiride_source": str(Path(optiride.__file__).parent),
+           **digests}
+    for label, acc in (("", seconds), ("cpu_", cpu)):
+        acc.pop("recording", None)
+        ms = {k: 1e3 * v / n_gen for k, v in sorted(acc.items())}
+        loop = ms.pop("loop")           # what the loop itself did between the phases
+        total = loop + sum(ms.values())
+        ms["loop_other"] = loop
+        out[f"{label}phases_ms_per_generation"] = ms
+        if label:                       # (the kernel's main-thread share: not its cost)
+            out["cpu_outside_kernel_ms_per_generation"] = total - ms.get("kernel", 0.0)
+        else:
+            out.update(generation_ms=total, kernel_ms_per_generation=ms.get("kernel", 0.0),
+                       outside_kernel_ms_per_generation=total - ms.get("kernel", 0.0))
+    out.update(load_average_1min_start=load0, load_average_1min_end=_load())
+    return out
 
 
 def archive_replay(offspring, pop=64, rounds=3):
@@ -484,6 +513,74 @@ def archive_replay(offspring, pop=64, rounds=3):
             "load_average_1min_start": load0, "load_average_1min_end": _load()}
 
 
+def _digests(folder):
+    """sha256 of a run's front.csv and of its history.csv without the wall-clock
+    column (``elapsed_s``), which no two runs share."""
+    import csv
+    import hashlib
+
+    rows = list(csv.reader(io.StringIO((folder / "history.csv").read_text())))
+    j = rows[0].index("elapsed_s")
+    history = "\n".join(",".join(r[:j] + r[j + 1:]) for r in rows)
+    return {"front_sha256": hashlib.sha256((folder / "front.csv").read_bytes()).hexdigest(),
+            "history_sha256": hashlib.sha256(history.encode()).hexdigest()}
+
+
+def _phases_of_tree(tree, n_gen, pop):
+    """``optimiser_phases`` of the optiride in the source tree ``tree`` (another
+    revision: a ``git worktree``), timed by this script's phase timers in a process of
+    its own with ``tree`` first on its path (phases the other revision lacks are
+    not timed; their time stays in the phase that calls them)."""
+    import subprocess
+    import sys
+
+    env = dict(os.environ, PYTHONPATH=str(Path(tree).resolve()))
+    done = subprocess.run([sys.executable, str(Path(__file__).resolve()), "--only", "optimiser",
+                           "--optimiser-sides", "current", "--optimiser-gens", str(n_gen),
+                           "--json"], env=env, capture_output=True, text=True, check=True)
+    r = json.loads(done.stdout)["optimiser"]["incremental"]
+    if not r["optiride_source"].startswith(str(Path(tree).resolve())):
+        raise RuntimeError(f"the baseline ran {r['optiride_source']}, not {tree}")
+    return r
+
+
+def optimiser_against(tree, n_gen=1000, pop=64, rounds=2):
+    """This revision's optimiser phases beside those of the source tree ``tree``,
+    alternating (baseline, current) ``rounds`` times at the same load: each round's
+    figures, the best (smallest outside-the-kernel time) of each side, their ratio,
+    and whether every run wrote the same front.csv and history.csv."""
+    from optiride.provenance import git_revision
+
+    runs = {"baseline": [], "current": []}
+    for _ in range(rounds):
+        runs["baseline"].append(_phases_of_tree(tree, n_gen, pop))
+        runs["current"].append(optimiser_phases(n_gen, pop))
+    best = {k: min(v, key=lambda r: r["outside_kernel_ms_per_generation"])
+            for k, v in runs.items()}
+    every = runs["baseline"] + runs["current"]
+    return {"baseline_tree": str(tree), "baseline_revision": _tree_revision(tree),
+            "current_revision": git_revision(), "rounds": rounds, "runs": runs,
+            "baseline_outside_kernel_ms": best["baseline"]["outside_kernel_ms_per_generation"],
+            "current_outside_kernel_ms": best["current"]["outside_kernel_ms_per_generation"],
+            "baseline_outside_kernel_cpu_ms":
+                min(r["cpu_outside_kernel_ms_per_generation"] for r in runs["baseline"]),
+            "current_outside_kernel_cpu_ms":
+                min(r["cpu_outside_kernel_ms_per_generation"] for r in runs["current"]),
+            "baseline_over_current": best["baseline"]["outside_kernel_ms_per_generation"]
+            / best["current"]["outside_kernel_ms_per_generation"],
+            "same_bits": len({(r["front_sha256"], r["history_sha256"]) for r in every}) == 1}
+
+
+def _tree_revision(tree):
+    import subprocess
+
+    try:
+        return subprocess.run(["git", "-C", str(tree), "rev-parse", "HEAD"], check=True,
+                              capture_output=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
 def optimiser(n_gen=1000, pop=64):
     """The optimiser's own time (module doc): the loop's phases with the plain and with
     the incremental archive and history, one run each in this process, and the two
@@ -504,6 +601,15 @@ def main(argv=None):
     ap.add_argument("--only", choices=sorted(CASES) + ["kernel", "optimiser"])
     ap.add_argument("--optimiser-gens", type=int, default=1000, metavar="N",
                     help="generations of the optimiser's timed runs (default 1000)")
+    ap.add_argument("--optimiser-sides", choices=("both", "current"), default="both",
+                    help="the optimiser's runs: the plain and the current code with the "
+                         "archive replay (both), or the current code alone")
+    ap.add_argument("--baseline-tree", metavar="PATH",
+                    help="with --only optimiser: also time the optimiser of the source "
+                         "tree PATH (another revision's checkout), alternating with this "
+                         "one's")
+    ap.add_argument("--rounds", type=int, default=2, metavar="R",
+                    help="rounds of the --baseline-tree comparison (default 2)")
     ap.add_argument("--sustain", type=float, default=60.0, metavar="S",
                     help="seconds of the sustained runs (0: none)")
     ap.add_argument("--save", metavar="PATH")
@@ -525,7 +631,16 @@ def main(argv=None):
     result["lane_waste_pop100"] = lanes(100)["lane_waste"]
     result["lane_waste_max_16_10000"] = max(lanes(p)["lane_waste"] for p in range(16, 10001))
     result["lane_waste_max_133_10000"] = max(lanes(p)["lane_waste"] for p in range(133, 10001))
-    if a.only in (None, "optimiser"):
+    if a.only in (None, "optimiser") and a.optimiser_sides == "current":
+        opt = result["optimiser"] = {"incremental": optimiser_phases(a.optimiser_gens)}
+    elif a.only in (None, "optimiser") and a.baseline_tree:
+        against = result["optimiser_against_baseline"] = optimiser_against(
+            a.baseline_tree, a.optimiser_gens, rounds=a.rounds)
+        for key in ("baseline_outside_kernel_ms", "current_outside_kernel_ms",
+                    "baseline_outside_kernel_cpu_ms", "current_outside_kernel_cpu_ms",
+                    "baseline_over_current", "same_bits"):
+            result[f"optimiser_{key}"] = against[key]
+    elif a.only in (None, "optimiser"):
         opt = result["optimiser"] = optimiser(a.optimiser_gens)
         new = opt["incremental"]
         for phase, ms in new["phases_ms_per_generation"].items():
@@ -533,6 +648,9 @@ def main(argv=None):
         result["optimiser_outside_kernel_ms"] = new["outside_kernel_ms_per_generation"]
         result["optimiser_outside_kernel_plain_ms"] = \
             opt["plain"]["outside_kernel_ms_per_generation"]
+        result["optimiser_outside_kernel_cpu_ms"] = new["cpu_outside_kernel_ms_per_generation"]
+        result["optimiser_outside_kernel_plain_cpu_ms"] = \
+            opt["plain"]["cpu_outside_kernel_ms_per_generation"]
         result["archive_plain_over_incremental"] = \
             opt["archive_replay"]["plain_over_incremental"]
     names = [a.only] if a.only in CASES else ([] if a.only in ("kernel", "optimiser")
@@ -564,20 +682,32 @@ def main(argv=None):
           f"{result['lane_waste_max_133_10000']:.3f}")
     if "optimiser" in result:
         opt = result["optimiser"]
-        for side in ("plain", "incremental"):
+        for side in [k for k in ("plain", "incremental") if k in opt]:
             r = opt[side]
             ph = "  ".join(f"{k} {v:.2f}" for k, v in r["phases_ms_per_generation"].items())
             print(f"optimiser ({side} archive and history), {r['generations']} generations of "
                   f"{r['population']}: outside the kernel "
-                  f"{r['outside_kernel_ms_per_generation']:.2f} ms a generation (kernel "
+                  f"{r['outside_kernel_ms_per_generation']:.2f} ms a generation "
+                  f"({r['cpu_outside_kernel_ms_per_generation']:.2f} ms of CPU; kernel "
                   f"{r['kernel_ms_per_generation']:.2f}), load "
                   f"{r['load_average_1min_start']:.1f} -> {r['load_average_1min_end']:.1f}")
             print(f"{'':8s} ms a generation: {ph}")
-        rp = opt["archive_replay"]
-        print(f"{'':8s} archive and hypervolume replayed on the same offspring: plain "
-              f"{rp['plain_ms_per_generation']:.3f}, incremental "
-              f"{rp['incremental_ms_per_generation']:.3f} ms a generation, ratio "
-              f"{rp['plain_over_incremental']:.2f}, same bits {rp['same_bits']}")
+        rp = opt.get("archive_replay")
+        if rp:
+            print(f"{'':8s} archive and hypervolume replayed on the same offspring: plain "
+                  f"{rp['plain_ms_per_generation']:.3f}, incremental "
+                  f"{rp['incremental_ms_per_generation']:.3f} ms a generation, ratio "
+                  f"{rp['plain_over_incremental']:.2f}, same bits {rp['same_bits']}")
+    if "optimiser_against_baseline" in result:
+        ag = result["optimiser_against_baseline"]
+        for side in ("baseline", "current"):
+            for r in ag["runs"][side]:
+                print(f"optimiser ({side}, {r['optiride_source']}): outside the kernel "
+                      f"{r['outside_kernel_ms_per_generation']:.2f} ms a generation "
+                      f"({r['cpu_outside_kernel_ms_per_generation']:.2f} ms of CPU), load "
+                      f"{r['load_average_1min_start']:.1f} -> {r['load_average_1min_end']:.1f}")
+        print(f"{'':8s} baseline_over_current {ag['baseline_over_current']:.2f}, same bits "
+              f"{ag['same_bits']}")
     for n, r in result["cases"].items():
         print(f"{n:8s} {r['wall_s']:7.1f} s ({r['cpu_s']:.0f} CPU s)  "
               f"{r['evaluations_per_s']:7.1f} evaluations/s  "

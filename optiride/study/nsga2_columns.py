@@ -9,7 +9,8 @@ the attributes read once per member, the same arithmetic and the same random dra
 * ``ColumnRankAndCrowding``: the survival (``Survival.do``, ``split_by_feasibility``,
   ``RankAndCrowding._do``);
 * ``binary_tournament``: NSGA-II's tournament (``pymoo.algorithms.moo.nsga2``);
-* ``x_of``: the design vectors the duplicate elimination compares.
+* ``x_of``: the design vectors the duplicate elimination compares;
+* ``feasible``: the members' ``FEAS`` from their violations.
 
 ``operators()`` gives them as NSGA2's arguments. ``tests/test_nsga2_columns.py`` holds
 runs with them to runs with pymoo's, member for member and random state for random
@@ -43,13 +44,82 @@ def x_of(pop):
     return np.array([ind.X for ind in pop])
 
 
+def feasible(members, CV=None):
+    """Each member's ``Individual.FEAS`` (its violation at most its ``cv_eps``) as a
+    1-d bool array, from the violations ``CV`` (n, 1) if already read."""
+    if CV is None:
+        CV = np.array([ind.CV for ind in members])
+    if CV.ndim != 2 or CV.shape[1] != 1:
+        return np.array([ind.FEAS for ind in members], bool).reshape(-1)
+    eps = np.array([ind.config.get("cv_eps", 0.0) for ind in members], dtype=float)
+    return CV[:, 0] <= eps
+
+
 def binary_tournament(pop, P, algorithm, **kwargs):
     """NSGA-II's binary tournament (pymoo's ``nsga2.binary_tournament``): the winner
     of each pair of ``P`` by constraint violation, then domination, then crowding
-    distance, ties by the algorithm's random draws."""
+    distance, ties by the algorithm's random draws.
+
+    The comparisons on arrays of the members' violations, objectives and crowding
+    distances (each member read once); the ties then draw in the order of the pairs,
+    as pymoo's loop draws them. Members without a crowding distance where one is
+    compared go through pymoo's loop (``_tournament_loop``), as does any
+    tournament type but domination and crowding."""
     n_tournaments, n_parents = P.shape
     if n_parents != 2:
         raise ValueError("Only implemented for binary tournament!")
+    if algorithm.tournament_type != "comp_by_dom_and_crowding":
+        return _tournament_loop(pop, P, algorithm)
+    S = tournament_of(tournament_columns(pop), P, algorithm)
+    return _tournament_loop(pop, P, algorithm) if S is None else S
+
+
+def tournament_columns(pop):
+    """What NSGA-II's tournament compares of each member of ``pop``: violations (n,),
+    objectives (n, n_obj) and crowding distances (a list, None where a member has
+    none)."""
+    members = list(pop)
+    return (np.array([ind.CV[0] for ind in members], dtype=float),
+            np.array([ind.F for ind in members], dtype=float),
+            [ind.data.get("crowding") for ind in members])
+
+
+def tournament_of(columns, P, algorithm):
+    """``binary_tournament`` (domination and crowding) on ``tournament_columns``: the
+    winners (n, 1), or None when a compared member has no crowding distance."""
+    cv, F, cd = columns
+    n_tournaments = len(P)
+    a, b = P[:, 0], P[:, 1]
+    S = np.full(n_tournaments, np.nan)
+    infeasible = (cv[a] > 0.0) | (cv[b] > 0.0)
+    a_lt, b_lt = cv[a] < cv[b], cv[b] < cv[a]
+    S[infeasible & a_lt] = a[infeasible & a_lt]
+    S[infeasible & b_lt] = b[infeasible & b_lt]
+    tie = infeasible & ~a_lt & ~b_lt
+    better_a = (F[a] < F[b]).any(axis=1)
+    better_b = (F[b] < F[a]).any(axis=1)
+    dom_a = ~infeasible & better_a & ~better_b
+    dom_b = ~infeasible & better_b & ~better_a
+    S[dom_a], S[dom_b] = a[dom_a], b[dom_b]
+    open_ = ~infeasible & ~dom_a & ~dom_b
+    rows = np.flatnonzero(open_)
+    if any(cd[a[i]] is None or cd[b[i]] is None for i in rows):
+        return None
+    crowd = np.array([np.nan if c is None else c for c in cd], dtype=float)
+    c_gt, c_lt = crowd[a] > crowd[b], crowd[a] < crowd[b]
+    S[open_ & c_gt] = a[open_ & c_gt]
+    S[open_ & c_lt] = b[open_ & c_lt]
+    tie |= open_ & ~c_gt & ~c_lt
+    rs = algorithm.random_state
+    for i in np.flatnonzero(tie):           # pymoo's compare: random_state.choice([a, b])
+        S[i] = rs.choice([a[i], b[i]])
+    return S[:, None].astype(int, copy=False)
+
+
+def _tournament_loop(pop, P, algorithm):
+    """pymoo's ``nsga2.binary_tournament``, pair by pair, each member's attributes
+    read once per pair."""
+    n_tournaments, n_parents = P.shape
     tournament_type = algorithm.tournament_type
     S = np.full(n_tournaments, np.nan)
     for i in range(n_tournaments):
@@ -94,7 +164,7 @@ class ColumnRankAndCrowding(RankAndCrowding):
         if self.filter_infeasible and problem.has_constraints():
             members = list(pop)
             CV = np.array([ind.CV for ind in members])
-            b = np.array([ind.FEAS for ind in members])
+            b = feasible(members, CV)
             feas, infeas = np.where(b)[0], np.where(~b)[0]
             infeas = infeas[np.argsort(CV[infeas, 0])]
             if len(feas) == 0:

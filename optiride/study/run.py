@@ -9,6 +9,9 @@ wall-clock time), progress, checkpoints and signals::
         algorithm.evaluator.eval(problem, pop, algorithm=algorithm)   # ONE simulator call
         algorithm.tell(infills=pop)
 
+(``ask``, the evaluation and ``tell`` through ``optiride.study.generation``: pymoo's steps on
+arrays, the same states.)
+
 After every generation a restore point of the algorithm is kept (``restore``); at every
 ``checkpoint_every``-th generation at least ``checkpoint_s`` seconds after the last save
 its pickled state goes to ``checkpoint.pkl`` (atomically) with front.csv, history.csv
@@ -122,7 +125,8 @@ class RunLog:
     def __call__(self, line, generation=None, n_gen=None, fields=None):
         """Log ``line``; a progress line (``generation`` given) goes through the stream's
         own ``show`` when it has one (``optiride.study.progress.ProgressStream``), with
-        ``fields`` for its live line on a terminal."""
+        ``fields`` for its live line on a terminal (a string, or a function that makes
+        it, called only when the line is shown)."""
         from .checkpoint import atomic_write_text
 
         self.text += f"{now_iso()} {line}\n"
@@ -433,6 +437,8 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log, vali
     point (``restore.RestorePoint``), pickled only when saved, so an interrupt or a crash
     mid-generation saves exactly that generation.
     """
+    from . import generation
+
     algo, history = state["algorithm"], state["history"]
     done, elapsed0 = state["n_gen"], state["elapsed_s"]
     approx = list(state.get("approximations", []))
@@ -507,11 +513,11 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log, vali
                     break
                 g0 = time.monotonic()
                 live["at_last"] = False
-                pop = algo.ask()
-                algo.evaluator.eval(problem, pop, algorithm=algo)
+                pop = generation.ask(algo)       # pymoo's ask and evaluator, on arrays
+                generation.evaluate(algo, problem, pop)
                 with stop.held():   # the update: a restore point cannot undo half of it
                     updating = True
-                    algo.tell(infills=pop)
+                    generation.tell(algo, pop)
                     for a in getattr(problem, "last_approximations", ()):
                         if a not in approx:
                             approx.append(a)
@@ -528,7 +534,8 @@ def _generations(folder, problem, state, record, n_gen, time_s, every, log, vali
                               time_s,
                               steady=(done - start_gen - 1, time.monotonic() - first_end)),
                     generation=done, n_gen=n_gen,
-                    fields=_live_fields(history[-1], n_gen, time_s, time.monotonic() - t0))
+                    fields=lambda: _live_fields(history[-1], n_gen, time_s,
+                                                time.monotonic() - t0))
                 warning = all_diverged_warning(problem, pop, done)
                 if warning:
                     log(warning)
