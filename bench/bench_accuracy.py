@@ -52,11 +52,12 @@ Each factor's bias is measured where it is cheapest to measure well:
 A setting's bias is modelled as ``dt_bias[dt] + record_bias[T, D]`` (the step's error
 taken as independent of the record, which the check below tests) and its standard
 error ``SE = sd_1(T, D) / sqrt(k)``, ``sd_1`` the standard deviation of one
-realisation's objective over the independent seas (at dt 0.025 s). It depends on the
-transient as well as the record: the sea is synthesised on the frequency grid of the
-whole simulated time, with deterministic amplitudes, so a record that is most of that
-period has nearly the spectrum's variance exactly, and a longer transient leaves the
-scored record a smaller part of it.
+realisation's objective over the independent seas (at dt 0.025 s). It depends on what
+the sea is periodic on (``SeaCondition.period``, both measured): on the whole simulated
+time, with deterministic amplitudes, a record that is most of that period has nearly the
+spectrum's variance exactly and a longer transient leaves it a smaller part; periodic
+on the record, the record holds every component over whole periods whatever the
+transient. The truth's long records are periodic on their record (``TRUTH_PERIOD``).
 
 Error (per objective, per member): ``|bias| + 2 SE`` (the error a single evaluation
 makes at about 95 % confidence, against the truth); a setting's error is that of its
@@ -66,9 +67,13 @@ constraint), 2 % of the member's value for any other objective: effort, and the 
 problem's three).
 
 ``speedup_at_equal_error``: the candidate-steps of today's setting over those of the
-cheapest setting in the table (every combination of ``DTS``, ``TRANSIENTS``,
-``RECORDS`` and ``REALISATIONS``) whose error is at most today's on every objective of
-both problems (``--speedup-over``; the constraints are reported, not required). A
+cheapest setting in the table (every combination of ``PERIODS``, ``DTS``,
+``TRANSIENTS``, ``RECORDS`` and ``REALISATIONS``) whose error is at most today's on
+every objective of both problems (``--speedup-over``; the constraints are reported, not
+required) by a margin the measurement resolves: at least ``RESOLVED_SE`` standard
+errors of its bias estimate (``best_setting``, the defaults' choice,
+``optiride.sea_settings``); ``cheapest_at_equal_error`` is the cheapest without that
+condition. A
 front of another problem is measured at the settings its reference run was made
 with (its ``today``) and reported beside, outside the speed-up. The chosen setting is then
 measured directly on new seas (``best_check``): its measured bias beside the model's.
@@ -536,18 +541,36 @@ def run(opts, log=print):
         measures[m["problem"]] = m
     compared = {p: m for p, m in measures.items() if p in opts.speedup_over}
     rows, today = candidates_table(compared)
-    best = next((r for r in rows if r["qualifies"]), None)
+    cheapest = next((r for r in rows if r["qualifies"]), None)
+    best = next((r for r in rows if r["qualifies"] and is_resolved(r)), None)
     speedup = None if best is None else round(1.0 / best["cost_over_today"], 3)
     checks = {}
     if best is not None and not opts.no_check:
         for p, m in compared.items():
             checks[p], _ = best_check(m["folder"], m, best, opts)
-    best_desc = None if best is None else {k: best[k] for k in
-                                           ("dt_s", "transient_s", "record_s", "realisations",
-                                            "period", "candidate_steps", "cost_over_today",
-                                            "margin_over_tolerance", "binding", "least_resolved")}
-    return to_json(measures, rows, today, best_desc, speedup, checks, opts,
-                   time.perf_counter() - t0, load0, os.getloadavg()[0])
+    def describe(r):
+        return None if r is None else {k: r[k] for k in (
+            "dt_s", "transient_s", "record_s", "realisations", "period", "candidate_steps",
+            "cost_over_today", "margin_over_tolerance", "binding", "least_resolved")}
+
+    out = to_json(measures, rows, today, describe(best), speedup, checks, opts,
+                  time.perf_counter() - t0, load0, os.getloadavg()[0])
+    out["cheapest_at_equal_error"] = describe(cheapest)
+    out["cheapest_speedup"] = None if cheapest is None else round(1.0 / cheapest["cost_over_today"], 3)
+    return out
+
+
+#: A setting's margin over today's error is resolved when it is at least this many
+#: standard errors of its bias estimate, on every objective.
+RESOLVED_SE = 2.0
+
+
+def is_resolved(row):
+    """Whether a setting is at today's error or less by more than the measurement's own
+    uncertainty: its least-resolved margin is at least ``RESOLVED_SE`` standard errors
+    of its bias estimate."""
+    w = row["least_resolved"]
+    return w["margin_over_tolerance"] >= RESOLVED_SE * w["bias_se_over_tolerance"]
 
 
 def report(out):

@@ -6,9 +6,11 @@ the kernel's burst figures and the search mode's speed-up, in one run.
     grid-f32  the same with ``--precision f32`` (the search in single precision; the
               validation and the front's scores in f64)
 
-Each command runs once, into a temporary folder, after a short warm-up run of the same
-problem (so numba's compile or cache load is not timed): its wall seconds,
-evaluations/s and generations/s. Then each problem runs again with a wall-clock budget
+Each command runs once per sea setting of ``--settings`` (``optiride.sea_settings``:
+the default, and ``--settings legacy``, the settings before the accuracy was measured,
+in the same process; ``<case>_legacy_over_default`` is their wall-time ratio), into a
+temporary folder, after a short warm-up run of the same problem (so numba's compile or
+cache load is not timed): its wall seconds, evaluations/s and generations/s. Then each problem runs again with a wall-clock budget
 of ``--sustain`` seconds (default 60, ``--time``) with the README command's population:
 the sustained evaluations/s and generations/s, checkpoints and all.
 
@@ -145,9 +147,11 @@ def _problem_and_pop(argv):
     return problem, pop
 
 
-def bench(name, sustain_s=60.0):
-    """The README command ``name`` timed once, then its problem for ``sustain_s``."""
-    argv = CASES[name]
+def bench(name, sustain_s=60.0, settings="default"):
+    """The README command ``name`` timed once, then its problem for ``sustain_s``, with
+    the sea settings ``settings`` (``optiride.sea_settings``; "default" adds nothing to
+    the command)."""
+    argv = CASES[name] + ([] if settings == "default" else ["--settings", settings])
     problem, pop = _problem_and_pop(argv)
     with tempfile.TemporaryDirectory() as tmp:
         _run(["--problem", problem, *WARM, "--out", str(Path(tmp) / "warm")])
@@ -157,7 +161,8 @@ def bench(name, sustain_s=60.0):
         wall, cpu = time.perf_counter() - t0, _cpu() - c0
         load1 = _load()
         record = json.loads((Path(tmp) / "run" / "run.json").read_text())
-        out = {"command": "optiride run " + " ".join(argv), "wall_s": wall, "cpu_s": cpu,
+        out = {"command": "optiride run " + " ".join(argv), "settings": settings,
+               "wall_s": wall, "cpu_s": cpu,
                "evaluations": record["n_eval"], "generations": record["n_gen"],
                "evaluations_per_s": record["n_eval"] / wall,
                "generations_per_s": record["n_gen"] / wall, "population": pop,
@@ -193,7 +198,9 @@ def kernel_modes(rounds=4, n=1024):
     """Full-metric against search-mode kernel, side by side (see the module doc)."""
     from optiride.problems import make_problem
 
-    problem = make_problem("paper", n_seeds=1, n_jobs=-1)
+    # one 650 s record at dt 0.025 s, the sea as before the settings could be chosen
+    problem = make_problem("paper", n_seeds=1, n_jobs=-1, dt_s=0.025, transient_s=50.0,
+                           duration_s=600.0, sea_period="simulation")
     sim = problem.simulator
     names = problem.search_metric_names()
     rng = np.random.default_rng(0)
@@ -613,6 +620,9 @@ def main(argv=None):
     ap.add_argument("--sustain", type=float, default=60.0, metavar="S",
                     help="seconds of the sustained runs (0: none)")
     ap.add_argument("--save", metavar="PATH")
+    ap.add_argument("--settings", nargs="+", default=["default", "legacy"],
+                    help="the sea settings each command runs with, in this order "
+                         "(optiride.sea_settings; default: default and legacy, side by side)")
     a = ap.parse_args(argv)
     import numba
 
@@ -655,7 +665,14 @@ def main(argv=None):
             opt["archive_replay"]["plain_over_incremental"]
     names = [a.only] if a.only in CASES else ([] if a.only in ("kernel", "optimiser")
                                               else list(CASES))
-    result["cases"] = {n: bench(n, a.sustain) for n in names}
+    result["cases"] = {}
+    for n in names:
+        for settings in a.settings:
+            key = n if settings == "default" else f"{n}@{settings}"
+            result["cases"][key] = bench(n, a.sustain, settings)
+        if "default" in a.settings and "legacy" in a.settings:
+            result[f"{n}_legacy_over_default"] = (result["cases"][f"{n}@legacy"]["wall_s"]
+                                                  / result["cases"][n]["wall_s"])
     result["load_average_1min_end"] = _load()
     text = json.dumps(result, indent=2)
     if a.save:

@@ -61,7 +61,7 @@ class SeaSettings:
 
 SETTINGS = {
     "default": SeaSettings(
-        dt_s=0.05, transient_s=50.0, duration_s=300.0, n_seeds=2, sea_period="record",
+        dt_s=0.05, transient_s=25.0, duration_s=300.0, n_seeds=2, sea_period="record",
         source="bench/bench_accuracy.py: the cheapest setting at the legacy setting's error "
                "or less on every objective of the paper and grid reference fronts "
                "(bench/results/2026-12-22_accuracy_period.json)"),

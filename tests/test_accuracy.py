@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from optiride.simulate import DEFAULT_DT
+from optiride.sea_settings import SETTINGS
 
 ROOT = Path(__file__).resolve().parent.parent
 DT_FINE = 0.00625
@@ -119,14 +119,16 @@ def test_coarse_step_exceeds_tolerance(bench, front):
     assert ratios["msi_pct"] > 1.0 and ratios["cavitation_frac"] > 1.0, ratios
 
 
-@pytest.mark.xfail(strict=True, reason="dt 0.025 s biases the MSI of the paper front's "
-                   "high-MSI, rate-limited end by 0.09 points and its cavitating fraction "
-                   "by 0.007 (bench_accuracy), beyond 0.05 and 0.005; passes once the "
-                   "default step is fine enough (then remove this mark)")
+@pytest.mark.xfail(strict=True, reason="the default settings' dt 0.05 s biases the MSI of "
+                   "the paper front's high-MSI, rate-limited end by 0.23 points and its "
+                   "cavitating fraction by 0.019 (bench_accuracy), beyond 0.05 and 0.005: "
+                   "the default is chosen for its total error (bias and sampling) at most "
+                   "the legacy setting's, not for its step's bias alone; passes once the "
+                   "step's bias is that small (then remove this mark)")
 def test_default_step_within_tolerance(bench, front):
-    """The simulator's default step keeps every objective's bias within its tolerance
+    """The default settings' step keeps every objective's bias within its tolerance
     on both ends of the reference front."""
-    ratios = bias_over_tolerance(bench, front, DEFAULT_DT)
+    ratios = bias_over_tolerance(bench, front, SETTINGS["default"].dt_s)
     assert max(ratios.values()) <= 1.0, ratios
 
 
@@ -149,9 +151,11 @@ def test_bench_quick_json(bench, capsys):
                 str(ROOT / "results" / "paper-reference"), str(ROOT / "results" / "grid-reference")])
     out = json.loads(capsys.readouterr().out)
     assert set(out["problems"]) == {"paper", "grid"}
-    assert len(out["candidates"]) == 5 * 3 * 3 * 3
+    assert len(out["candidates"]) == 2 * 5 * 3 * 3 * 3
+    legacy = SETTINGS["legacy"]
     today = [r for r in out["candidates"] if (r["dt_s"], r["transient_s"], r["record_s"],
-                                               r["realisations"]) == (0.025, 100.0, 600.0, 2)]
+                                               r["realisations"], r["period"]) == (
+        legacy.dt_s, legacy.transient_s, legacy.duration_s, legacy.n_seeds, legacy.sea_period)]
     assert today and today[0]["qualifies"]
     assert out["speedup_at_equal_error"] >= 1.0
     for p in out["problems"].values():
