@@ -45,6 +45,38 @@ def actuator_update(angle, command, rate_max, angle_min, angle_max, dt, lag=1.0)
     return new, rate_active, amp_active
 
 
+def actuator_margins(angle, command, rate_max, angle_min, angle_max, dt, lag=1.0):
+    """The signed margins of :func:`actuator_update`'s limits, positive while a limit
+    cuts the step (the crossing-time fractions, ``optiride.metrics.crossing_portion``).
+
+    Parameters
+    ----------
+    angle, command : float
+        The angle and the command [rad].
+    rate_max : float
+        The rate limit [rad/s].
+    angle_min, angle_max : float
+        The stops [rad].
+    dt : float
+        The step [s].
+    lag : float
+        The servo's factor (``servo_factor``).
+
+    Returns
+    -------
+    (float, float)
+        Rate margin |step| - rate_max dt [rad] (the unlimited step's excess over the
+        rate step) and amplitude margin max(new - angle_max, angle_min - new) [rad] (the
+        rate-limited angle's excess over its nearer stop), in the order and arithmetic
+        of :func:`actuator_update`, whose flags are these margins > 0.
+    """
+    step = (command - angle) * lag
+    max_step = rate_max * dt
+    rate = abs(step) - max_step
+    new = angle + min(max(step, -max_step), max_step)
+    return rate, max(new - angle_max, angle_min - new)
+
+
 def actuator_step(angle, command, rate_max, angle_min, angle_max, dt, lag=1.0):
     """The new angle [rad] of :func:`actuator_update`."""
     return actuator_update(angle, command, rate_max, angle_min, angle_max, dt, lag)[0]

@@ -42,6 +42,7 @@ from .cavitation import (PARTIAL_CAVITY_LIMIT, SUPERCAVITATING_LIFT_RATIO, cavit
                          cavitation_number_from_head, cavity_drag, cavity_lift_factor)
 from .constants import P_ATM_KPA, P_VAPOUR_KPA, RHO_SEA
 from .emergence import lift_fraction
+from .metrics import crossing_series
 from .stall import is_stalled, lift_coefficient_stalled
 
 #: Speed [m/s] at which ``names`` evaluates the values (the names do not depend on it).
@@ -127,9 +128,17 @@ class FoilTerm:
         """{quantity: source expression} of its ``quantities`` ('0.0' when off)."""
         return {}
 
+    def margin_sources(self, ai, a, size):
+        """{quantity: source expression} of the signed margins of its condition
+        quantities (> 0 while the condition holds; the kernel measures them at their
+        crossings, ``optiride.metrics.crossing_portion``); ``size(key, param)`` gives a
+        sized actuator's per-lane local or its parameter (``kernel._Kernel.size``)."""
+        return {}
+
     def quantity(self, a, q, series, speed):
-        """The reference's record of quantity ``q`` (an array over the scored steps) from
-        the stored histories ``series(key)`` (``optiride.reference``) at ``speed``."""
+        """The reference's record of quantity ``q`` (an array over every step of the
+        record, transient included; the reference keeps the scored steps) from the
+        stored histories ``series(key)`` (``optiride.reference``) at ``speed``."""
         raise KeyError(q)
 
 
@@ -170,6 +179,11 @@ class Cavitation(FoilTerm):
                 "cav_smooth": f"((0.5 + zz{ai} * (0.75 - 0.25 * zz{ai} * zz{ai})) if wet{ai} "
                               "else 0.0)"}
 
+    def margin_sources(self, ai, a, size):
+        """``cav``: min(submergence [m], -Cp,min - sigma [-]), > 0 exactly while wetted
+        and cavitating (off: structurally 0)."""
+        return {"cav": f"min(h{ai}, mg{ai})" if self.on(a) else "0.0"}
+
     def margin(self, a, eff, hs, speed):
         """-Cp,min - sigma [-] at the (stalled) effective incidence ``eff`` [rad] and the
         pressure head ``hs`` [m] (``SectionFit.margin``)."""
@@ -182,7 +196,7 @@ class Cavitation(FoilTerm):
         margin = np.array([self.margin(a, e, hh, speed)
                            for e, hh in zip(series("eff"), series("hs"))])
         if q == "cav":
-            return (wet & (margin > 0.0)).astype(float)
+            return crossing_series(np.minimum(series("h"), margin))
         smooth = np.array([act.smooth_cavitation(mg) for mg in margin])
         return np.where(wet, smooth, 0.0)
 
@@ -260,6 +274,10 @@ class Stall(FoilTerm):
         return {"stall": f"(1.0 if abs(aoa{ai}) > p_a{ai}_sa else 0.0)" if self.on(a)
                 else "0.0"}
 
+    def margin_sources(self, ai, a, size):
+        """``stall``: |incidence| - stall angle [rad]."""
+        return {"stall": f"(abs(aoa{ai}) - p_a{ai}_sa)" if self.on(a) else "0.0"}
+
     def lift_curve(self, a, alpha):
         """The lift per unit of the lift gain [rad]: alpha (eq. 15), or C_L(alpha) / C_La."""
         ph = a.physics
@@ -274,8 +292,14 @@ class Stall(FoilTerm):
             return 0.0
         return float(is_stalled(alpha, a.physics.section_cl_alpha, a.physics.stall[0]))
 
+    def margin(self, a, alpha):
+        """|alpha| - the stall angle [rad]: > 0 exactly where ``stalled``."""
+        return abs(alpha) - a.physics.stall_angle
+
     def quantity(self, a, q, series, speed):
-        return np.array([self.stalled(a, v) for v in series("aoa")], dtype=float)
+        if not self.on(a):
+            return np.zeros_like(series("aoa"))
+        return crossing_series([self.margin(a, v) for v in series("aoa")])
 
 
 @dataclass(frozen=True)
@@ -331,8 +355,28 @@ class Emergence(FoilTerm):
         return {"vent": f"(1.0 if ef{ai} < 1.0 else 0.0)" if self.on(a)
                 else f"(0.0 if wet{ai} else 1.0)"}
 
+    def margin_sources(self, ai, a, size):
+        """``vent``: 1 - submergence / ramp depth (the lift fraction is below 1 exactly
+        while it is > 0); with the free-surface factor (a chord) the fraction is below 1
+        at every depth, 1 - fraction; off: -submergence (out of the water)."""
+        if not self.on(a):
+            return {"vent": f"(-h{ai})"}
+        if a.physics.emergence[1] > 0:
+            return {"vent": f"(1.0 - ef{ai})"}
+        return {"vent": f"(1.0 - h{ai} * {size('sird', 'ird')})"}
+
+    def margin(self, a, h, frac):
+        """The ``vent`` margin [-] at submergence ``h`` [m] and lift fraction ``frac``
+        [-] (as ``margin_sources``; ``a``: the candidate's sized actuator)."""
+        if not self.on(a):
+            return -h
+        if a.physics.emergence[1] > 0:
+            return 1.0 - frac
+        return 1.0 - h * (1.0 / a.physics.emergence[0])
+
     def quantity(self, a, q, series, speed):
-        return (series("frac") < 1.0).astype(float)
+        return crossing_series([self.margin(a, h, f)
+                                for h, f in zip(series("h"), series("frac"))])
 
     def fraction(self, a, h):
         """Lift fraction [-] at submergence h [m]."""

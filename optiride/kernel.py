@@ -81,7 +81,11 @@ from .controllers import pid_coefficients
 from .drag import drag_coefficients
 from .foil_terms import (CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SECTION_FIT, SMITH,
                          STALL, physics_names, physics_values, sigma_at_zero_head)
-from .metrics import accumulators
+from .metrics import CROSSING_FLOOR, accumulators
+
+#: The quantities of a condition (``optiride.metrics``): measured at their threshold
+#: crossings (the part of each step their margin is > 0), not by counting steps.
+CROSSING_QUANTITIES = ("amp", "rate", "dry", "cav", "stall", "vent")
 
 CHUNK = 64
 #: The kernel's arithmetic: "f64" (default), or "f32" (state and arithmetic in single
@@ -360,6 +364,20 @@ def accumulate(w, indent, op, dst, e):
         w(indent + f"{dst} = max({dst}, abs({e}))")
 
 
+def crossing(w, indent, prev, margin, local):
+    """Emit the part of the step during which ``margin`` (an expression) is positive,
+    linearly interpolated from its value at the previous step (the buffer cell
+    ``prev``, which then takes the new value; at the first step the margin itself) into
+    the local ``local``, and return that local's name: ``optiride.metrics.
+    crossing_portion``'s expression, the reference's. ``w`` writes a line."""
+    w(indent + f"mc = {margin}")
+    w(indent + f"mp = {prev} if k > 0 else mc")
+    w(indent + f"{prev} = mc")
+    w(indent + f"{local} = (max(mc, 0.0) + max(mp, 0.0)) / max(abs(mc) + abs(mp), "
+               f"{CROSSING_FLOOR:.1e})")
+    return local
+
+
 def task_head(w, names):
     """Emit the head of one task of the generated task loop (``for c in ...``): its
     record, first candidate, width and transient, and the record's run-time parameters
@@ -426,6 +444,10 @@ class _Kernel:
             keys = ("sa", "sg", "sird", "sich", "sdq", "sdi") if q == "area" else ("srm", "sr")
             for key in keys:
                 self.R_SZ[(key, ai)] = rows.take()
+        # each condition quantity that a kept metric reduces: its margin at the previous
+        # step (not reset after the transient; the crossing-time fractions)
+        self.R_MP = {q: rows.take() for q in sorted(self.need)
+                     if q.startswith("act:") and q.rsplit(":", 1)[1] in CROSSING_QUANTITIES}
         self.n_buf = rows.n
         self.ovar = {o.name: f"y{oi}" for oi, o in enumerate(outs)}
         self.xs = [f"x{i}" for i in range(self.n)]
@@ -673,9 +695,12 @@ def _controllers(g):
         w(J + f"cmd = {core}")
         w(J + f"stp = (cmd - old{ai}) * p_a{ai}_lag")
         rs = g.size("sr", ai, "r")
-        w(J + f"rl{ai} = stp > {rs} or stp < -{rs}")
+        pre = f"act:{L.actuators[ai].name}:"
+        if pre + "rate" in g.need:      # the limits' margins (actuators.actuator_margins)
+            w(J + f"mr{ai} = abs(stp) - {rs}")
         w(J + f"nw = old{ai} + min(max(stp, -{rs}), {rs})")
-        w(J + f"al{ai} = nw > p_a{ai}_hi or nw < p_a{ai}_lo")
+        if pre + "amp" in g.need:
+            w(J + f"ma{ai} = max(nw - p_a{ai}_hi, p_a{ai}_lo - nw)")
         w(J + f"new{ai} = min(max(nw, p_a{ai}_lo), p_a{ai}_hi)")
         if g.has_i[ai]:
             isum = " + ".join(f"{buf(g.gain_row(ai, ii, 'i'))} * {g.ovar[ci.output]}"
@@ -703,9 +728,19 @@ def _quantities(g):
             g.lines_at(J, term.quantity_lines(ai, a, wanted, g.rise(ai)))
             qexpr.update({pre + q: e for q, e in term.quantity_sources(ai, a).items()})
         qexpr.update({pre + "angle": f"old{ai}", pre + "step": f"(new{ai} - old{ai})",
-                      pre + "amp": f"(1.0 if al{ai} else 0.0)",
-                      pre + "rate": f"(1.0 if rl{ai} else 0.0)", pre + "lift": f"l{ai}",
-                      pre + "dry": f"(0.0 if wet{ai} else 1.0)", pre + "aoa": f"aoa{ai}"})
+                      pre + "lift": f"l{ai}", pre + "aoa": f"aoa{ai}"})
+        # the condition quantities: the part of the step their margin is > 0, from the
+        # margin now and at the previous step (``optiride.metrics.crossing_portion``)
+        margins = {"amp": f"ma{ai}", "rate": f"mr{ai}", "dry": f"(-h{ai})"}
+        for term in PHYSICS:
+            margins.update(term.margin_sources(ai, a, lambda key, p, ai=ai: g.size(key, ai, p)))
+        for q, m in margins.items():
+            if m == "0.0":              # structurally never (a flap's cavitation)
+                qexpr[pre + q] = "0.0"
+            elif pre + q in g.R_MP:
+                qexpr[pre + q] = crossing(w, J, g.buf(g.R_MP[pre + q]), m, f"cq{ai}_{q}")
+            else:                       # no kept metric reduces it
+                qexpr[pre + q] = f"(1.0 if {m} > 0.0 else 0.0)"
         # added resistance D = dq f + di L^2 [kN] (optiride.drag), its power D U [kW]
         if pre + "drag" in need or pre + "drag_power" in need:
             frac = EMERGENCE.wetted_source(ai, a)

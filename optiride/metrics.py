@@ -7,22 +7,33 @@ A metric reduces a per-step *quantity* of the closed loop. Quantities are named:
     filt:<filter>           a filtered output (eq. 12's weighted acceleration)
     act:<actuator>:angle    the actuator's angle at the step [rad]
     act:<actuator>:step     its change over the step [rad]
-    act:<actuator>:amp      1 when the amplitude limit cut the step, else 0
-    act:<actuator>:rate     1 when the rate limit cut the step
+    act:<actuator>:amp      the part of the step the amplitude limit cuts (below)
+    act:<actuator>:rate     the part of the step the rate limit cuts
     act:<actuator>:lift     its lift [kN]
-    act:<actuator>:dry      1 when it is out of the water
-    act:<actuator>:cav      1 when wetted and -Cp,min > sigma (cavitating)
+    act:<actuator>:dry      the part of the step it is out of the water
+    act:<actuator>:cav      the part of the step it is wetted and -Cp,min > sigma
+                            (cavitating)
     act:<actuator>:cav_smooth  the smooth cavitation indicator (0 when dry)
     act:<actuator>:aoa      its effective incidence [rad]
-    act:<actuator>:stall    1 when |incidence| is past its stall angle (a stall model)
-    act:<actuator>:vent     1 when its lift fraction is below 1: ventilating or out of
-                            the water (an emergence model)
+    act:<actuator>:stall    the part of the step |incidence| is past its stall angle (a
+                            stall model)
+    act:<actuator>:vent     the part of the step its lift fraction is below 1:
+                            ventilating or out of the water (an emergence model)
     act:<actuator>:drag     its added resistance [kN] (``optiride.drag``: profile drag
                             over the wetted fraction plus induced drag of its lift)
     act:<actuator>:drag_power  that drag times the ship's speed [kW]
     act:<actuator>:area     its planform area [m^2] (constant over the record: the
                             candidate's own when it is a design variable)
     act:<actuator>:rate_max its rate limit [rad/s] (likewise)
+
+The six condition quantities (amp, rate, dry, cav, stall, vent) are measured at their
+threshold crossings, not by counting steps: each has a signed margin m (positive while
+the condition holds: |step| - rate step, the unclamped angle's excess over its stop,
+-submergence, min(submergence, -Cp,min - sigma), |incidence| - stall angle, 1 -
+submergence / ramp depth), and its value at step k is the part of [t_(k-1), t_k] in
+which the straight line between m_(k-1) and m_k is positive (``crossing_portion``: 1 or
+0 when both have one sign, else the part up to or after the interpolated crossing). A
+fraction's error then falls as dt^2 instead of dt (tests/test_crossing_fractions.py).
 
 A strip surface (``optiride.strip_layout``: seed 001's wing, a roll-fin pair) has its own
 quantities (``optiride.strip_layout.STRIP_QUANTITIES``): ``angle``, ``step`` (per pitch
@@ -35,7 +46,7 @@ Reductions (``kind``), over the n steps of the scored record:
 
     mean      sum(q) / n                 rms       sqrt(sum(q^2) / n)
     mean_abs  sum(|q|) / n               rate_rms  sqrt(sum(q^2) / n) / dt
-    fraction  sum(q) / n (q in {0, 1})   max_abs   max |q|
+    fraction  sum(q) / n (q in [0, 1])   max_abs   max |q|
     msdv      sqrt(sum(q^2) dt)          (ISO 2631-1 motion sickness dose value)
     mean_freq sqrt(sum(a^2) / sum(v^2)), quantities (a, v): the mean frequency of a
               signal a = dv/dt [rad/s] (0 when v is identically 0)
@@ -66,6 +77,42 @@ _OPS = {"mean": "sum", "rms": "sumsq", "mean_abs": "sumabs", "rate_rms": "sumsq"
         "rms_max": "sumsq", "rate_rms_max": "sumsq"}
 ACT_QUANTITIES = ("angle", "step", "amp", "rate", "lift", "dry", "cav", "cav_smooth", "aoa",
                   "stall", "vent", "drag", "drag_power", "area", "rate_max")
+
+
+#: The denominator's floor of ``crossing_portion`` (two margins of exactly 0 give 0, not
+#: 0/0); small enough that no margin of the models (differences of O(1e-3-1) numbers)
+#: comes near it, large enough to be a normal float32 (the f32 kernel's).
+CROSSING_FLOOR = 1.0e-30
+
+
+def crossing_portion(m, m_prev):
+    """The part of a step during which a linearly interpolated margin is positive.
+
+    Parameters
+    ----------
+    m, m_prev : float or array
+        The signed margin at the step's end and at its start (any unit; > 0 while the
+        condition holds).
+
+    Returns
+    -------
+    float or array
+        1 when both are > 0, 0 when both are <= 0, else the part of the step on the
+        positive side of the crossing of the straight line between them:
+        (max(m, 0) + max(m_prev, 0)) / (|m| + |m_prev|), in [0, 1]. The kernel
+        (``optiride.kernel``) generates the same expression.
+    """
+    return (np.maximum(m, 0.0) + np.maximum(m_prev, 0.0)) \
+        / np.maximum(np.abs(m) + np.abs(m_prev), CROSSING_FLOOR)
+
+
+def crossing_series(margin):
+    """``crossing_portion`` over a record of margins ``margin[n]``: step k's portion
+    between margin[k - 1] and margin[k], the first step's between margin[0] and itself
+    (the kernel's: no margin before the first step)."""
+    m = np.asarray(margin, dtype=float)
+    prev = np.concatenate((m[:1], m[:-1]))
+    return crossing_portion(m, prev)
 
 
 @dataclass(frozen=True)
@@ -293,6 +340,6 @@ def strip_metrics(surface, roll="roll", sway="sway", lat_acc="lat_acc"):
             Metric("stall_frac", "-", "fraction", (pre + "stall",), 1.0, actuator=a))
 
 
-__all__ = ["ACT_QUANTITIES", "KINDS", "Metric", "accumulators", "actuator_metrics",
-           "comfort_metrics", "finalise", "needed", "reduce_histories", "signal_metrics",
+__all__ = ["ACT_QUANTITIES", "CROSSING_FLOOR", "KINDS", "Metric", "accumulators",
+           "actuator_metrics", "comfort_metrics", "crossing_portion", "crossing_series", "finalise", "needed", "reduce_histories", "signal_metrics",
            "strip_metrics"]

@@ -39,14 +39,14 @@ from .controllers import pid_coefficients
 from .drag import added_resistance
 from .foil_terms import CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SMITH, STALL
 from .heave_pitch import DIVERGENCE_WVA
-from .metrics import reduce_histories
+from .metrics import crossing_series, reduce_histories
 from .statespace import discretise_siso
 from .statespace import TransferFunction
 
 __all__ = ["DIVERGENCE_WVA", "simulate_one"]
 
 _ACT_KEYS = ("angle", "new_angle", "h", "aoa", "lift", "rate_active", "amp_active", "frac",
-             "eff", "hs", "cavf")
+             "eff", "hs", "cavf", "rate_margin", "amp_margin")
 
 
 def _affine(row, values):
@@ -119,7 +119,7 @@ def simulate_one(loop, gains_row):
     """Simulate one candidate on a prepared loop (``optiride.loop.PreparedLoop``);
     returns (metrics dict or None if diverged, diverged, histories dict of per-step
     arrays: each output and filter by name, and per actuator ``<prefix>_<q>`` for q in
-    angle, new_angle, h, aoa, lift, rate_active, amp_active).
+    angle, new_angle, h, aoa, lift, rate_active, amp_active, rate_margin, amp_margin, ...).
 
     gains_row: the layout's gains in ``layout.gain_names`` order.
     """
@@ -169,6 +169,8 @@ def simulate_one(loop, gains_row):
             command = bias[ai] + a.sign * (p_sum + integ[ai] + deriv[ai])
             new, rate_active, amp_active = act.actuator_update(
                 angle[ai], command, a.rate_max, a.angle_min, a.angle_max, dt, lag[ai])
+            margins = act.actuator_margins(angle[ai], command, a.rate_max, a.angle_min,
+                                           a.angle_max, dt, lag[ai])
             # back-calculation: the command that would have produced the step without
             # the limits, minus the command (zero unless a limit cut the step)
             achieved = (new - angle[ai]) * (1.0 / lag[ai]) - (command - angle[ai])
@@ -177,7 +179,7 @@ def simulate_one(loop, gains_row):
             mid.append(lift_gains[ai] * STALL.lift_curve(a, ramp) * frac[ai] * cavf[ai])
             for q, v in zip(_ACT_KEYS, (angle[ai], new, h[ai], aoa[ai], lift[ai], rate_active,
                                          amp_active, frac[ai], STALL.lift_curve(a, aoa[ai]),
-                                         hs[ai], cavf[ai])):
+                                         hs[ai], cavf[ai]) + margins):
                 hist[f"{a.prefix}_{q}"][k] = v
             angle[ai] = new
         e_prev = y
@@ -234,17 +236,22 @@ def _metrics_from_histories(loop, hist, acts=None):
 
         def hs(key):
             return hist[f"{p}_{key}"][rec]
+
+        def full(key):                  # the whole record, transient included
+            return hist[f"{p}_{key}"]
         wet = hs("h") > 0.0
         if q == "step":
             return hs("new_angle") - hs("angle")
         if q in ("angle", "lift", "aoa"):
             return hs(q)
+        # the condition quantities: the part of each step their margin is > 0, from the
+        # margins at the step and the one before (optiride.metrics.crossing_series)
         if q == "amp":
-            return hs("amp_active")
+            return crossing_series(full("amp_margin"))[rec]
         if q == "rate":
-            return hs("rate_active")
+            return crossing_series(full("rate_margin"))[rec]
         if q == "dry":
-            return (~wet).astype(float)
+            return crossing_series(-full("h"))[rec]
         if q in ("area", "rate_max"):
             return np.full(len(hs("h")), float(getattr(a, q)))
         if q in ("drag", "drag_power"):
@@ -257,7 +264,7 @@ def _metrics_from_histories(loop, hist, acts=None):
             return d if q == "drag" else d * loop.speed
         for term in PHYSICS:            # stall, vent, cav, cav_smooth (optiride.foil_terms)
             if q in term.quantities:
-                return term.quantity(a, q, hs, loop.speed)
+                return term.quantity(a, q, full, loop.speed)[rec]
         raise KeyError(f"metric quantity {name!r}: not a quantity of this layout")
 
     return reduce_histories(L.metrics, quantity, loop.dt, loop.inactive)

@@ -182,130 +182,135 @@ def fingerprints(name, layout, record, precision):
             _sha("\n".join(repr(float(x)) for x in values)))
 
 
-#: The fingerprints of the generator before it was written in stages.
+#: The fingerprints of the generator before it was written in stages; the sources'
+#: hashes since re-taken for one intended change, the condition quantities (amp, rate,
+#: dry, cav, stall, vent) measured at their threshold crossings (``kernel.crossing``:
+#: each kept one's margin at the previous step in a buffer row of its own, and the
+#: part of the step it is positive), which every variant has (each has an actuator with
+#: its time-fraction metrics); the parameters' names and values did not change.
 EXPECTED = {
     'ferry': (
-        '38e3d8a9026629c03740dd993e1996537193934be1887e7096c3fd9c75b0451c',
+        '385470d3d64eb990c0ca1ec1185548c025fe814848e024634954bd9b2c34c915',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_record': (
-        '0afceb9d300a29ee54e0f528ac4c081b7ebeeec6f224a477f2356cd0c6892f56',
+        '54b4d7697858fe49ce6bfe80cfecc15355b1c925266dadad9d768b3ab45b12b4',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_f32': (
-        '79854980b12fbcba16c34f55be24cf814ff5861b83a445ede45cc73f4d58fe89',
+        '0e375f340b2fec2b1142d88ebce7e99859f2327b48db9e8fe351db0bee9bc3ab',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_f32_record': (
-        'c930a45970e125edaa34ce55db92edba7d035a409da203c840d687afed7e7175',
+        '545d3cc5f5ab458c51776e81ef802b651c1a6d31116e292688a27e1891b2b64c',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'search': (
-        '647e4ba41f16dd1950509466e43f7998fd88823a0308868748726f2dc3d2fdec',
+        '778d8f8880e1ad3e5679f8973c7f5c39ce605266e5ebcda60b231d651055c4c5',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_f32': (
-        '93de73db3102d3ad4ab5e0558eae9aa1729ce3c11d8bcaf0d96afc8b16eddc56',
+        'f83f96aae5af4ecfbc25b982945cf5363426a4b44f964d6d968bfb73bfa08dce',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_record': (
-        '029c3a4ec7034ddd205a93f005c6d456f1bf920d9c603e478b58f14e88b734bb',
+        'aa74e7bda9072845bdf67bc0f398a5eb556f5d91aae2aa245eda733c0edd86e0',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_smooth': (
-        '2a7f88aa06f3d20d7bbacbaca95126ae04f98c3b549d6b862f6cbad708919a03',
+        'bb7a056b2f447c7a18e54c01a6d623d46703974ff556b3dfb5ed68a2172d0dbb',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'third_actuator': (
-        '8d5426c2bf42ecd0343685feccd71443779b09c39f4062dc717367804354080c',
+        '2c210ebd4f35f188fafbf66449b16ffb2245ba7aadd9461e5b8eda429f98e36f',
         '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
         '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
     'third_actuator_record': (
-        '545830a212a6125ab532967f5d11c8d44a7112fd62b7ff423edfdea5b7139d02',
+        '7cb773c735bd03892662677663390ab6499d6a992e710760a611b4603d4d6c08',
         '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
         '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
     'bare_hull': (
-        'dfa6f2cd1d40af73d258c5e6b259c1424648378d39cadefc2bb576e7103d17e5',
+        'b61d2bb66115193942068e955446650f52acd39936f5d931185f4da30a9da600',
         '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
         'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
     'bare_hull_record': (
-        '97bdb8bef895cb3dd59ec9f9da766cf4d83da041cb445013bd11915dd1715f49',
+        'fb00d15cb92004f940683a96c9dc6188651565dfabf64d51d091bd72feeda5a2',
         '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
         'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
     'seed_ferry': (
-        '5f6cfb9ed20b85668ae71e38ad39cb2b99c330d248cabedf3cf1449a64052f6a',
+        '871a43fd5c73cd242ba83aa81b922950ae847e941bf0884987e1b859e7df4bd0',
         'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
         'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
     'seed_ferry_record': (
-        '4426974db9887f9c8eb6b9161e7e59df5e0fa2364bbef5df8729b07ed0ce3340',
+        '673c93608a4e1e172039196a19692ecc36d1fe5456d306804e5bf97a670883b8',
         'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
         'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
     'pitch_pid': (
-        '7882651487c1bdc351206711ed5fcb22f4f1484f0a73a00d5d20fb2e55f58524',
+        'be8f804bb6ee7c85c602c8f7dfd0989cbe595a3c705d0c1598f5de166037a1f5',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing': (
-        '6cf4fdd4a4f18315633168e79eb4f783d0d6765ea3320957530a506848730dc4',
+        'c116d60d3b71de534ac5c1323c0d7de98dcdb5f8a069f1a539e71a6d2109bca2',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing_f32': (
-        'd22bd8e2d908b202bfd43dbd652c3490bbe4837562c9f47bed30466fb9864722',
+        'b28b699444914e525e19c0ff5bba89ab9ce588da19ccc71111ad375c1920a572',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing_search': (
-        '9bbde1aa9fc55c8a763fca25eb9206bed31824ec083c06ead170bd961d57e6fa',
+        'c4faf7cc495aee43f5bfd7ab3dd22e98976df87387698389bff23b6b143352dc',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'cavity_lift_off': (
-        '56632ff4ea1c3854cf9ee9561ba8a43ecc884148bcc452acf499f35e95f3337c',
+        '0c569ea1d84bba10d86880d33491e355c1f40a2fc3818e3fa80ee106ca3b7f2e',
         'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
         'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
     'stall_off': (
-        '73aeb18814d51963e05ee94e5f9884d7d6d65b18016e45e51a32034d93f2630b',
+        'd908a4db1040d0c6f5c32a067eed3b72925bdc02af2abad9b5122d19ae0d6de7',
         '13eae79507aa37c651297fa094f6db38d42667d09b04b5f0d5c22c468e58ba55',
         'a4cba7da7a8947d3f23ffa1b4c4219e7de05f421ca20dbdf8109f3e29d868989'),
     'smith_off': (
-        '8bfd98a27fa47d2d5454d707db262d26e7d79a29d38f01a715da5d4423261cfc',
+        'faa0442978a7cc2a8df07e99754ca090de5fda332c6aa17a202f697650c56d86',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'orbital_off': (
-        '4ce6195d29e7a7a1c13ef33beaec346fb13794210f050de6b3c221da7ae37e6b',
+        'e2a1be5ba92ba68208993cce106d5b15436d4eab6d8906159a46e0478077802b',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'emergence_off': (
-        'd75df11420d858cc6dfb5e99f628c8be4ed07dee09901ee248578be21948d11d',
+        '3132ae6caafa6acaebb75f9f279e200b55bdab3e6ff87904e8c9ab38d2c29e36',
         'ad3f60aa31637d90805ecef74224267c7557a81fff0c637292cd1907c3cf5f14',
         'db04ffaab1563a5e38aa8d751ed72c8090686c41879bc2f09ef80c7019be34b4'),
     'free_surface_on': (
-        'cb457877d5c69b7ffc6975cc18060c7d6d99fa58692c830d60969b3968ed62b5',
+        'f7bd093b8f06f998e03a114567f02ad85ce49db9f60a0c2275f3a2e4790a9c70',
         'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
         'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
     'free_surface_sizing': (
-        '0a768832075370bfcb3584babec35102f4ea3cbd11032b330716a1135aa6298d',
+        '65335b85a15996559cbb78f1e7eaacce6a24602cb3e52c383913352dfc75279e',
         'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
         'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
     'section_fit_off': (
-        'd5e3bf38ef9436770e4d1bb508ecd14d20c932e0987adc9c54b5a629b6621b6f',
+        'e5a3d4ef0291cda054d673db1ef761e1041fcbae8298e1703c180e0de80406e2',
         '5f2a25d7b986575488bf0c795b4d392d6ad8b4fa4a4c1fe2b3254b884820c382',
         '0742ca970173eabed769bedc3ee63634b2aa7a500888463e9ef273961e582295'),
     'tfoil_no_cavitation': (
-        'ac2386cf07a52892fd5edfce59e7ddc8cf3c9453fa77ffaf209142c62361b325',
+        'a5c2840e4278b77c2ef9d624af6e4e3a0bd0a69742ca405c4462e1f0cdde4af4',
         'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
         'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
     'flaps_cavitate': (
-        'f7611f6e3143e15bfcf3ebbbbf247d637f49f8d74e7a1da780d0f862ccca9207',
+        '30e6d2d5b42995bd20059762a9ad1e4365eda1b4541bdd589399b7d112180f90',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'no_flow_terms': (
-        '773a76214c807d4cd7324b243312cf2efe8a087f40332ae642f0d24b69a9635a',
+        'f90fd57a6de88f22017061a37862a78dc93b050d5efb072262d26c72496295bc',
         'ee666647f6078fcb8810954dff1caeb216f3d6ed8b5668e8c91003fcc20f2d4d',
         '16dcb4211deb8b5f46ae504880518f05c3cef3452e3e9aeedf277a2dbd3ed65e'),
     'sway_roll_memory': (
-        '4c86a5f8f156955cac729448232c3e5386995f7f4f5a685a91a126e56ba0da07',
+        '50cee29e1a4fff3620eb1b7f4bbc182429671102b5029ea191a47427746bde25',
         '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
         '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
     'sway_roll_memory_record': (
-        '0b0f12b2f6fb6bea5f446e3d9b148f6993ee46c3b68508263ad14d46224cd4fc',
+        '565cbc927b78baeddd3014d8dd30e5f683ec221243fdfb04a565691797ee2886',
         '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
         '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
 }

@@ -176,11 +176,13 @@ def simulate_sampled(loop, gains_row, sampling, condition_index=0):
         for ai, a in enumerate(acts):
             new, rate_active, amp_active = act.actuator_update(
                 angle[ai], command[ai], a.rate_max, a.angle_min, a.angle_max, dt, lag[ai])
+            margins = act.actuator_margins(angle[ai], command[ai], a.rate_max, a.angle_min,
+                                           a.angle_max, dt, lag[ai])
             ramp = aoa[ai] + 0.5 * (new - angle[ai])
             mid.append(loop.lift_gains[ai] * STALL.lift_curve(a, ramp) * frac[ai] * cavf[ai])
             for q, v in zip(_ACT_KEYS, (angle[ai], new, h[ai], aoa[ai], lift[ai], rate_active,
                                          amp_active, frac[ai], STALL.lift_curve(a, aoa[ai]),
-                                         hs[ai], cavf[ai])):
+                                         hs[ai], cavf[ai]) + margins):
                 hist[f"{a.prefix}_{q}"][k] = v
             angle[ai] = new
         # 5. plant: one ZOH step, wave force at mid-step, actuator force averaged
