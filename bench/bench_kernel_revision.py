@@ -27,7 +27,12 @@ two labels (``old_over_old_again``: the machine's noise) and today's source comp
 second time as a module of another name (``new_over_new_twin``: two compilations of one
 text, whose machine code lands at other addresses, differ by a few per cent).
 
-    python bench/bench_kernel_revision.py [--revision REV] [--rounds N] [--json]
+    python bench/bench_kernel_revision.py [--revision REV] [--rounds N] [--search]
+                                          [--threads N] [--json]
+
+``--search``: every layout keeps only the metrics the paper problem's search mode
+reduces (``optiride.metrics.needed`` of its ``search_metric_names``), the kernel of a
+generation; ``--threads``: numba's threads (default: all).
 
 The default revision, 5140628, is main as it was before the actuators became one list
 and the calibration an effective area.
@@ -107,12 +112,23 @@ class _Kernel:
         return {k: acc[0, :self.n, i] for i, k in enumerate(self.names)}
 
 
-def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
+def _search_subset(layout, metrics_module):
+    """``layout`` with only the paper problem's search-mode metrics."""
+    from problems import make_problem
+
+    names = make_problem("paper").search_metric_names()
+    return dataclasses.replace(layout, metrics=metrics_module.needed(layout.metrics, names))
+
+
+def run(revision=REVISION, rounds=20, n=512, duration_s=600.0, search=False, threads=None):
     """The three kernels timed (see the module's doc); a dict of figures."""
     sys.path.insert(0, str(HERE))
     from bench_simulator import population
 
     import numba
+
+    if threads:
+        numba.set_num_threads(int(threads))
 
     from optiride import BatchSimulator, SeaCondition, default_vessel, kernel, metrics
     from optiride.kernel_threads import ThreadedKernel
@@ -132,7 +148,8 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
     g = np.ascontiguousarray(population(n))
     threads = numba.get_num_threads()
 
-    kernels = {"old": _Kernel(old_kernel, old_loop.layout, old_metrics, arrays,
+    old_layout = _search_subset(old_loop.layout, old_metrics) if search else old_loop.layout
+    kernels = {"old": _Kernel(old_kernel, old_layout, old_metrics, arrays,
                               old_stack.n_transient, g, threads)}
     for label, vessel in (("new", _without_cavity_lift(default_vessel())),
                           ("default", default_vessel())):
@@ -148,13 +165,14 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
             params[0] = [old_params[k] for k in names]
             if np.array_equal(params, arrays[0]):     # the same run-time vector: share it
                 params = arrays[0]
-        kernels[label] = _Kernel(kernel, loop.layout, metrics, (params, *arrays[1:]),
+        layout = _search_subset(loop.layout, metrics) if search else loop.layout
+        kernels[label] = _Kernel(kernel, layout, metrics, (params, *arrays[1:]),
                                  old_stack.n_transient, g, threads)
         if kernels[label].gains.shape == kernels["old"].gains.shape:
             kernels[label].gains = kernels["old"].gains   # the same memory for every kernel
 
     # the emitted source, the package's name aside
-    sources = {"old": old_kernel.generate_source(old_loop.layout, False).replace(
+    sources = {"old": old_kernel.generate_source(old_layout, False).replace(
         "optiride_old", "optiride"), "new": kernel.generate_source(kernels["new"].layout, False)}
     # the noise floor: the old kernel timed a second time under another label, and
     # today's source compiled a second time as a module of another name (a separate
@@ -180,7 +198,7 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0):
     work = n * old_loop.n_steps
     rate = {k: work / v for k, v in best.items()}
     return {"unit": "candidate-steps/s", "candidates": n, "steps": int(old_loop.n_steps),
-            "threads": threads, "revision": revision,
+            "threads": threads, "revision": revision, "search": bool(search),
             "old": rate["old"], "new": rate["new"], "default": rate["default"],
             "new_over_old": rate["new"] / rate["old"],
             "default_over_old": rate["default"] / rate["old"],
@@ -203,9 +221,12 @@ def main(argv=None):
     ap.add_argument("--revision", default=REVISION, help="the earlier revision (git)")
     ap.add_argument("--rounds", type=int, default=20)
     ap.add_argument("--candidates", type=int, default=512)
+    ap.add_argument("--search", action="store_true",
+                    help="only the paper problem's search-mode metrics")
+    ap.add_argument("--threads", type=int, default=None, help="numba threads (default all)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
-    r = run(a.revision, a.rounds, a.candidates)
+    r = run(a.revision, a.rounds, a.candidates, search=a.search, threads=a.threads)
     if a.json:
         print(json.dumps(r, indent=2))
         return

@@ -367,11 +367,12 @@ def accumulate(w, indent, op, dst, e):
 def crossing(w, indent, prev, margin, local):
     """Emit the part of the step during which ``margin`` (an expression) is positive,
     linearly interpolated from its value at the previous step (the buffer cell
-    ``prev``, which then takes the new value; at the first step the margin itself) into
-    the local ``local``, and return that local's name: ``optiride.metrics.
-    crossing_portion``'s expression, the reference's. ``w`` writes a line."""
+    ``prev``, which then takes the new value; 0 before the first step, where the part
+    is then 1 or 0 by the first margin's sign) into the local ``local``, and return
+    that local's name: ``optiride.metrics.crossing_portion``'s expression, the
+    reference's. ``w`` writes a line."""
     w(indent + f"mc = {margin}")
-    w(indent + f"mp = {prev} if k > 0 else mc")
+    w(indent + f"mp = {prev}")
     w(indent + f"{prev} = mc")
     w(indent + f"{local} = (max(mc, 0.0) + max(mp, 0.0)) / max(abs(mc) + abs(mp), "
                f"{CROSSING_FLOOR:.1e})")

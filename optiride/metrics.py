@@ -107,11 +107,22 @@ def crossing_portion(m, m_prev):
 
 
 def crossing_series(margin):
-    """``crossing_portion`` over a record of margins ``margin[n]``: step k's portion
-    between margin[k - 1] and margin[k], the first step's between margin[0] and itself
-    (the kernel's: no margin before the first step)."""
+    """``crossing_portion`` over a record of margins, step by step.
+
+    Parameters
+    ----------
+    margin : array_like
+        The margin at every step of a record, transient included ([n], any unit).
+
+    Returns
+    -------
+    numpy.ndarray
+        [n]: step k's portion between margin[k - 1] and margin[k]; the first step's
+        from a margin of 0 before it (the kernel's buffer starts at 0): 1 or 0 by the
+        sign of margin[0].
+    """
     m = np.asarray(margin, dtype=float)
-    prev = np.concatenate((m[:1], m[:-1]))
+    prev = np.concatenate(([0.0], m[:-1]))
     return crossing_portion(m, prev)
 
 

@@ -110,7 +110,8 @@ def test_lift_saturates_at_cl_max_and_is_eq15_below_the_blend():
 def test_lift_fraction_over_the_emergence_ramp():
     """The flaps' lift over their ramp depth follows the C1 smoothstep of
     ``emergence.lift_fraction`` (0 out of the water, 1 below half a chord), from the
-    recorded submergence; the fraction of steps with f < 1 is ``fl_frac_ventilated``."""
+    recorded submergence; the time with f < 1 (below the ramp depth, its crossings
+    interpolated within the step) is ``fl_frac_ventilated``."""
     v = default_vessel()
     # a rough sea so that the flaps' surroundings cover the whole ramp
     sea = [SeaCondition(40, 6, seed=5, duration_s=120, transient_s=20)]
@@ -128,8 +129,18 @@ def test_lift_fraction_over_the_emergence_ramp():
     np.testing.assert_allclose(lift[in_ramp] / (gain * ang[in_ramp]), want, rtol=1e-9)
     assert np.all(lift[sub <= 0] == 0.0)
     n_rec = len(sub) - int(round(20 / sim.dt))
-    frac = np.mean(sub[-n_rec:] < ramp)
-    assert res.metrics["fl_frac_ventilated"][0, 0] == pytest.approx(frac, abs=1.0 / n_rec)
+    # the time below the ramp depth, its crossings interpolated within the step: the
+    # part of each step in which the straight line between the submergences at its
+    # ends is below the ramp depth
+    d0, d1 = sub[-n_rec - 1:-1] - ramp, sub[-n_rec:] - ramp
+    part = np.where((d0 < 0) & (d1 < 0), 1.0, np.where((d0 >= 0) & (d1 >= 0), 0.0,
+                    np.where(d1 < 0, d1, -d0) / np.where(d0 == d1, 1.0, d1 - d0)))
+    got = res.metrics["fl_frac_ventilated"][0, 0]
+    assert got == pytest.approx(np.mean(part), rel=1e-9, abs=1e-12)
+    # against the share of steps below it: apart by at most one step per crossing
+    below = sub[-n_rec - 1:] < ramp
+    crossings = int(np.count_nonzero(below[1:] != below[:-1]))
+    assert 0 < abs(got - np.mean(below[1:])) <= crossings / n_rec
 
 
 def test_fixed_tfoil_cavitates_about_047_of_the_time():
