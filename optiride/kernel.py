@@ -374,8 +374,10 @@ def crossing(w, indent, prev, margin, local):
     w(indent + f"mc = {margin}")
     w(indent + f"mp = {prev}")
     w(indent + f"{prev} = mc")
-    w(indent + f"{local} = (max(mc, 0.0) + max(mp, 0.0)) / max(abs(mc) + abs(mp), "
-               f"{CROSSING_FLOOR:.1e})")
+    # selects, not max(): numba's max() of floats carries NaN tests, and the crossing
+    # parts then cost half as much again (bench_kernel_revision --search)
+    w(indent + f"{local} = ((mc if mc > 0.0 else 0.0) + (mp if mp > 0.0 else 0.0)) / "
+               f"(abs(mc) + abs(mp) + {CROSSING_FLOOR:.1e})")
     return local
 
 
@@ -406,7 +408,8 @@ class _Rows:
 
 class _Kernel:
     """What the stages of one generated kernel share: the layout's structure, the rows
-    of the per-chunk buffer (``R_*``: a row each, or a list of rows, of ``CHUNK`` lanes)
+    of the per-chunk buffer (``R_*``: a row each, or a list of rows, of ``CHUNK`` lanes
+    and a cache line of padding)
     and the source lines written so far (``w``)."""
 
     def __init__(self, layout, record, chunk, precision):
@@ -457,7 +460,7 @@ class _Kernel:
 
     def buf(self, row, off=0):
         """The buffer cell of lane j in ``row`` + ``off``."""
-        return f"b[{row + off} * CHUNK + j]"
+        return f"b[{row + off} * STRIDE + j]"
 
     def gain_row(self, ai, ii, t):
         return self.R_G + self.slots.index((ai, ii, t))
@@ -484,6 +487,11 @@ def _header(g):
     w("from optiride.kernel_support import atan_inline as _atan")
     w("from optiride.actuators import ATAN_P, ATAN_Q")
     w(f"CHUNK = {int(g.chunk)}")
+    # the buffer's rows one cache line longer than a chunk: at a stride of 64 doubles
+    # (512 bytes) the rows of one lane fall into an eighth of the L1 cache's sets, which
+    # 64 rows fill and more rows thrash; 9 lines apart they spread over every set (the
+    # ferry's full-metric kernel 8 % faster, bench_kernel_revision)
+    w(f"STRIDE = {int(g.chunk) + (16 if g.f32 else 8)}")
     w("_AP0, _AP1, _AP2, _AP3, _AP4 = ATAN_P")
     w("_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = ATAN_Q")
     w("")
@@ -501,7 +509,7 @@ def _header(g):
     # balanced over the records instead
     w(I1 + "for c in range(n_tasks):")
     task_head(w, parameter_names(g.layout))
-    w(I2 + f"b = np.zeros({g.n_buf} * CHUNK{', dtype=np.float32' if g.f32 else ''})")
+    w(I2 + f"b = np.zeros({g.n_buf} * STRIDE{', dtype=np.float32' if g.f32 else ''})")
     if g.f32:
         w(I2 + f"ba = np.zeros({max(len(g.accs), 1)} * CHUNK)")
 
@@ -557,7 +565,7 @@ def _step_inputs(g):
     # first run of a layout.
     w(I2 + "for k in range(n_steps):")
     w(I3 + "if k == n_tr:")
-    w(I4 + f"for r in range({g.R_ACC} * CHUNK, {g.R_G} * CHUNK):")
+    w(I4 + f"for r in range({g.R_ACC} * STRIDE, {g.R_G} * STRIDE):")
     w(I4 + "    b[r] = 0.0")
     if g.f32:
         w(I4 + f"for r in range({len(g.accs)} * CHUNK):")
@@ -579,7 +587,7 @@ def _flow_angles(g):
     for ai, a in enumerate(g.acts):
         if not g.flow[ai]:
             continue
-        xr = _linear(a.flow_velocity, [f"b[{g.R_X + i} * CHUNK + j]" for i in range(g.n)],
+        xr = _linear(a.flow_velocity, [g.buf(g.R_X, i) for i in range(g.n)],
                      f"p_av_{ai}")
         xr = ORBITAL.flow_source(ai, a, xr)     # the water's own vertical velocity
         w(I3 + "beyond = 0")
@@ -590,13 +598,13 @@ def _flow_angles(g):
         w(I4 + "p = (((_AP0 * a + _AP1) * a + _AP2) * a + _AP3) * a + _AP4")
         w(I4 + "q = ((((a + _AQ0) * a + _AQ1) * a + _AQ2) * a + _AQ3) * a + _AQ4")
         w(I4 + "r = ax * (q + a * p) / q")
-        w(I4 + f"b[{g.R_ATAN[ai]} * CHUNK + j] = r if xr >= 0.0 else -r")
+        w(I4 + f"{g.buf(g.R_ATAN[ai])} = r if xr >= 0.0 else -r")
         w(I4 + "beyond |= 1 if ax > 0.66 else 0")
         w(I3 + "if beyond:")
         w(I4 + "for j in range(cw):")
         w(I4 + f"    xr = ({xr}) * p_inv_u")
         w(I4 + "    if abs(xr) > 0.66:")
-        w(I4 + f"        b[{g.R_ATAN[ai]} * CHUNK + j] = _atan(xr)")
+        w(I4 + f"        {g.buf(g.R_ATAN[ai])} = _atan(xr)")
 
 
 def _lane_state(g):
@@ -825,7 +833,7 @@ def _results(g):
     if g.f32:
         w(I4 + "acc_out[rec, lo + j, a] = ba[a * CHUNK + j]")
     else:
-        w(I4 + f"acc_out[rec, lo + j, a] = b[({g.R_ACC} + a) * CHUNK + j]")
+        w(I4 + f"acc_out[rec, lo + j, a] = b[({g.R_ACC} + a) * STRIDE + j]")
     # The threads are not in this source: ``optiride.kernel_threads`` runs step_tasks
     # over the tasks on numba's threads through a function pointer, one parallel
     # wrapper for every layout (numba compiled the whole loop with parallel=True 1.4-2.3

@@ -79,9 +79,10 @@ ACT_QUANTITIES = ("angle", "step", "amp", "rate", "lift", "dry", "cav", "cav_smo
                   "stall", "vent", "drag", "drag_power", "area", "rate_max")
 
 
-#: The denominator's floor of ``crossing_portion`` (two margins of exactly 0 give 0, not
-#: 0/0); small enough that no margin of the models (differences of O(1e-3-1) numbers)
-#: comes near it, large enough to be a normal float32 (the f32 kernel's).
+#: Added to the denominator of ``crossing_portion`` (two margins of exactly 0 give 0, not
+#: 0/0); small enough to vanish in the rounding of any sum of margins above 1e-14 (the
+#: models' margins are differences of O(1e-3-1) numbers), so that two positive margins
+#: give exactly 1; large enough to be a normal float32 (the f32 kernel's).
 CROSSING_FLOOR = 1.0e-30
 
 
@@ -99,11 +100,13 @@ def crossing_portion(m, m_prev):
     float or array
         1 when both are > 0, 0 when both are <= 0, else the part of the step on the
         positive side of the crossing of the straight line between them:
-        (max(m, 0) + max(m_prev, 0)) / (|m| + |m_prev|), in [0, 1]. The kernel
-        (``optiride.kernel``) generates the same expression.
+        (max(m, 0) + max(m_prev, 0)) / (|m| + |m_prev| + ``CROSSING_FLOOR``), in
+        [0, 1]. The kernel (``optiride.kernel``) generates the same expression.
     """
-    return (np.maximum(m, 0.0) + np.maximum(m_prev, 0.0)) \
-        / np.maximum(np.abs(m) + np.abs(m_prev), CROSSING_FLOOR)
+    m, m_prev = np.asarray(m, dtype=float), np.asarray(m_prev, dtype=float)
+    out = (np.where(m > 0.0, m, 0.0) + np.where(m_prev > 0.0, m_prev, 0.0)) \
+        / (np.abs(m) + np.abs(m_prev) + CROSSING_FLOOR)
+    return out if out.ndim else float(out)
 
 
 def crossing_series(margin):

@@ -187,130 +187,131 @@ def fingerprints(name, layout, record, precision):
 #: dry, cav, stall, vent) measured at their threshold crossings (``kernel.crossing``:
 #: each kept one's margin at the previous step in a buffer row of its own, and the
 #: part of the step it is positive), which every variant has (each has an actuator with
-#: its time-fraction metrics); the parameters' names and values did not change.
+#: its time-fraction metrics), and the buffer's rows padded by a cache line (``STRIDE``);
+#: the parameters' names and values did not change.
 EXPECTED = {
     'ferry': (
-        '39b2fe0e183d182a13978057928e8b175b28d65fcbb91d7b4c6c882208aa119e',
+        'db9790ad933756b17f44fab86bcb37c05fbc846cb4fe8dba1a402b8684656883',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_record': (
-        '30a67b81e0c9aa52ee8fd3503e4272dc5d6a4d9b99e20f6e45cdecd83fb70021',
+        'c57e49c00038c0bdd752219871d13efefaab3bb4bf09238baefa9fd4b4a5c57c',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_f32': (
-        '3452485fbf0cf4aa42c91c2615035f9789cf93da72941b0cc085018daa41f7fc',
+        '151ac2c7bc208e905302fd9ceaad8247cc267cb54411411c8000f89b20594048',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_f32_record': (
-        '0ce7c2c47fe20c455feb8fac35f6595f1b704137d2e578800ba150daf3b2ab34',
+        '4cdb38221134c005ed36c9cc4ad9a594eaa88491d1fd8d9df4c96e6bb868dc50',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'search': (
-        '3c40708ca4a773532eb85895c2da6402821d882b96b33ef32023812f7aaef979',
+        'dff32b07f37958c4a9ccb8735baaae57fefe3165b5e5e2eda6057e4cadd8f91a',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_f32': (
-        'bf2fda901db316a4f8dd3f5d4a9c986100ef6ee731f8e16135363c79e585ac2a',
+        'f84533d448aac61cdeb33a46688e0d19974d5e9c6474a686bb0ef18df79c3cca',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_record': (
-        '77d92eff10d8bf8b526ca6d1b93f6f56b4a9473aa15bcf763d328349279bb04a',
+        'b1d5585416d3d49ef74de7fab9292b5e8bd47859c785ff7f3fcd129b05f29ef0',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_smooth': (
-        '51d71ce319b55a3e4ffafc5bea3a00074883fb4e15f973f81f424cea6315e864',
+        'b9c3afdd80f6c4d19b49eda748b4b5a3d6bc9d51465f19ad31defe8abd2a4795',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'third_actuator': (
-        '7c6c1bddde1fc9efaa6fa33b9dd8d9eba97beea5c6018af238aa9b76b0aa2615',
+        'a0b6de1c0870874bf9c6bfb376993862915032604db7f5a14238d1434bc88f7d',
         '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
         '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
     'third_actuator_record': (
-        'd8b37344f4b074fb10274197470377aba8512d22184bebda02ed3b8fa60bd92c',
+        '1e1bb803f9202f071feed277f46f989daf6e8eb48b00f77c4c33f9af5f364905',
         '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
         '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
     'bare_hull': (
-        '6f633fdf1cebbd646490373a25ab08b09f558878df5039eac224c04df43983ff',
+        '463ccd07a8537a9df7b09c7b48f49be3b0c3d7c0feaadcb7f3cf573ad124757d',
         '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
         'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
     'bare_hull_record': (
-        '34e3cef810b9e09d8e43b257752404156ff7a9b63478c3b75554817250e24579',
+        'f6a7123a583c2f1162acae358b6656cfe441e1d6ca5a3357eea7937db35e437b',
         '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
         'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
     'seed_ferry': (
-        '066b174bd4d8b515ee6c652d36d38cf327c6e49684c258cd9234760cc31f7deb',
+        '0bdcff64f14724f1ae2c6b242a56fa217f766a05e466832c62c61cbfbc27eb83',
         'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
         'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
     'seed_ferry_record': (
-        '3f9d27d9c29d1b43daa6aeb78e0296c48dfb3a11dce58b9157c0fe82862adc7a',
+        'fa74005f25e0b942822275263f46812b88cc507c000297a7e8da0ddf099970d4',
         'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
         'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
     'pitch_pid': (
-        'df22582cf3ff9995947f9b6c6e8549aa6738dd2b06cdebb92430bb8ee02eb6ff',
+        '6ebb61eeebd9b5bb0b5e6fba4cb9a63e89c0c91c4ab6f55cd25dafc459846eed',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing': (
-        '6ebf62397a612f36b0b6ee894fcaf18f794a6e6aa896254992cb87b56b097eb2',
+        'e21d5116988cf250fd9b5069b5e17f1f3b04a0ba9099cafcb80202e488791025',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing_f32': (
-        'f1e4a418723a6e91b78bdb7a7113e0dd568fa67e41c129c29fa33b341141bceb',
+        'fc35cadbfe5c207ac5226c629a14df67b3d730bad80d1c2b2f79147a7397229c',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing_search': (
-        '38e29ac248e243fb5f596b221ad17cd89882768fb57c9837f9bcb23adbb7510f',
+        'ebf97fd3c1cef0d349cf54abc3caa6394b09737644e6cb8b0b6f0a7856f680be',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'cavity_lift_off': (
-        'f347be0b9769d923b976fa359a0332e4a820096e742805bcb24396e972c24037',
+        'b4b9253f88bde27e31db14095a574a657a69c3ca911f5b3ea83e1e051148c176',
         'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
         'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
     'stall_off': (
-        '272d0d67c5fc9e697088a6293e5fde8c010fb7c1fa47c16a28b28fb1bbd76a1a',
+        '128910d38fbf03eb165c7a514c2c1f0f9f5a41177a85c560e545654e30413364',
         '13eae79507aa37c651297fa094f6db38d42667d09b04b5f0d5c22c468e58ba55',
         'a4cba7da7a8947d3f23ffa1b4c4219e7de05f421ca20dbdf8109f3e29d868989'),
     'smith_off': (
-        '77d3dc5372f3da180eb748d1e5f24309dc0cc198347fc1b1c5cff6f6fab9d040',
+        '96340b983191ddf4ae1ff5abd8e965bc2533cf60024eee88253494f278741194',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'orbital_off': (
-        'b7017b637c3309bb3786a56cb3ecd7a82701e5230b4c0f7be356328fd5a0197a',
+        '06b5cbe1994944f7e57ac63818b3bbf24ef8f14852c5c876bbfbb3c59074d25c',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'emergence_off': (
-        '1f6385d3e015bd72ec18f1d68e138db196d6a1076cdb8ed6e66c7b7e569250e7',
+        '3754592d6d9a9c4e00be016f4f74b5bb568f13487f25d7f22484800e88c158fb',
         'ad3f60aa31637d90805ecef74224267c7557a81fff0c637292cd1907c3cf5f14',
         'db04ffaab1563a5e38aa8d751ed72c8090686c41879bc2f09ef80c7019be34b4'),
     'free_surface_on': (
-        '2556e0f8cc388d5088b06b9cc570508ec81a27794f7a8a73cb455ffaf801bca6',
+        'e1f38f0d04dabdd9d2e0057fdeaae4c122d5c1d49d073c9ccb688d41977adf6a',
         'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
         'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
     'free_surface_sizing': (
-        'd8f64441ba0e0eb71563205ffa36f2289be66d340b8892a775ddc15911d9b487',
+        '02225eda9706d3b3d7046fa4f260a4beaf84c3c0ba1250e1b5ff1ce48b1bf102',
         'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
         'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
     'section_fit_off': (
-        '27de8b8a38cd86e80bda68ca5a509904e84bc730f8a7a6516d3dc212206cb8cf',
+        'cd9183529c2651d90f4063a4ae7b25b5dd28e98b8a73dc2bd39999d983ddc322',
         '5f2a25d7b986575488bf0c795b4d392d6ad8b4fa4a4c1fe2b3254b884820c382',
         '0742ca970173eabed769bedc3ee63634b2aa7a500888463e9ef273961e582295'),
     'tfoil_no_cavitation': (
-        '8ad7751696c85c64798cb93edd0c4803213c113ad922f478c4f2de9c5b68b4c2',
+        'd1666a06d85ae409213e699c3ba2be16828a7c47b0392aa34ea1ea170b3e868c',
         'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
         'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
     'flaps_cavitate': (
-        '871705225d8fee56a8db3d966a67334c0a6fc9f20fa1fccd27f51050910b95a6',
+        'dea0662eeef5a66e37de266b078c2a03e5dcacffe57c0a80ca9910f7bd1105b0',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'no_flow_terms': (
-        '2f86b850b694859f41448dbaea33a07e7a824404bb278025767b1798665949c5',
+        'f84d6dd1c90c6ac9627b7e67f66d95e3b537acb8201f1fdb4d5780d265000208',
         'ee666647f6078fcb8810954dff1caeb216f3d6ed8b5668e8c91003fcc20f2d4d',
         '16dcb4211deb8b5f46ae504880518f05c3cef3452e3e9aeedf277a2dbd3ed65e'),
     'sway_roll_memory': (
-        'cc856d68d0ad074fc071d118557839efdba23ea9b95c8474c59d7a047a9e7995',
+        '7ae86e37682b8932a9b6865c930e206a19021c9cf8a795531ee2b93eac3de062',
         '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
         '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
     'sway_roll_memory_record': (
-        '530236a960f0517cf28a6833d5233ebe4c79fd22b8ca1efeb60cf4accddd7e5c',
+        '40bcab59b1e63bd7a9c510f62cb4e6f6922f2a6fcd227bcbf133f921eeee7b34',
         '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
         '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
 }
