@@ -81,7 +81,11 @@ from .controllers import pid_coefficients
 from .drag import drag_coefficients
 from .foil_terms import (CAVITY_LIFT, EMERGENCE, ORBITAL, PHYSICS, SECTION_FIT, SMITH,
                          STALL, physics_names, physics_values, sigma_at_zero_head)
-from .metrics import accumulators
+from .metrics import CROSSING_FLOOR, accumulators
+
+#: The quantities of a condition (``optiride.metrics``): measured at their threshold
+#: crossings (the part of each step their margin is > 0), not by counting steps.
+CROSSING_QUANTITIES = ("amp", "rate", "dry", "cav", "stall", "vent")
 
 CHUNK = 64
 #: The kernel's arithmetic: "f64" (default), or "f32" (state and arithmetic in single
@@ -360,6 +364,23 @@ def accumulate(w, indent, op, dst, e):
         w(indent + f"{dst} = max({dst}, abs({e}))")
 
 
+def crossing(w, indent, prev, margin, local):
+    """Emit the part of the step during which ``margin`` (an expression) is positive,
+    linearly interpolated from its value at the previous step (the buffer cell
+    ``prev``, which then takes the new value; 0 before the first step, where the part
+    is then 1 or 0 by the first margin's sign) into the local ``local``, and return
+    that local's name: ``optiride.metrics.crossing_portion``'s expression, the
+    reference's. ``w`` writes a line."""
+    w(indent + f"mc = {margin}")
+    w(indent + f"mp = {prev}")
+    w(indent + f"{prev} = mc")
+    # selects, not max(): numba's max() of floats carries NaN tests, and the crossing
+    # parts then cost half as much again (bench_kernel_revision --search)
+    w(indent + f"{local} = ((mc if mc > 0.0 else 0.0) + (mp if mp > 0.0 else 0.0)) / "
+               f"(abs(mc) + abs(mp) + {CROSSING_FLOOR:.1e})")
+    return local
+
+
 def task_head(w, names):
     """Emit the head of one task of the generated task loop (``for c in ...``): its
     record, first candidate, width and transient, and the record's run-time parameters
@@ -387,7 +408,8 @@ class _Rows:
 
 class _Kernel:
     """What the stages of one generated kernel share: the layout's structure, the rows
-    of the per-chunk buffer (``R_*``: a row each, or a list of rows, of ``CHUNK`` lanes)
+    of the per-chunk buffer (``R_*``: a row each, or a list of rows, of ``CHUNK`` lanes
+    and a cache line of padding)
     and the source lines written so far (``w``)."""
 
     def __init__(self, layout, record, chunk, precision):
@@ -426,6 +448,10 @@ class _Kernel:
             keys = ("sa", "sg", "sird", "sich", "sdq", "sdi") if q == "area" else ("srm", "sr")
             for key in keys:
                 self.R_SZ[(key, ai)] = rows.take()
+        # each condition quantity that a kept metric reduces: its margin at the previous
+        # step (not reset after the transient; the crossing-time fractions)
+        self.R_MP = {q: rows.take() for q in sorted(self.need)
+                     if q.startswith("act:") and q.rsplit(":", 1)[1] in CROSSING_QUANTITIES}
         self.n_buf = rows.n
         self.ovar = {o.name: f"y{oi}" for oi, o in enumerate(outs)}
         self.xs = [f"x{i}" for i in range(self.n)]
@@ -434,7 +460,7 @@ class _Kernel:
 
     def buf(self, row, off=0):
         """The buffer cell of lane j in ``row`` + ``off``."""
-        return f"b[{row + off} * CHUNK + j]"
+        return f"b[{row + off} * STRIDE + j]"
 
     def gain_row(self, ai, ii, t):
         return self.R_G + self.slots.index((ai, ii, t))
@@ -461,6 +487,11 @@ def _header(g):
     w("from optiride.kernel_support import atan_inline as _atan")
     w("from optiride.actuators import ATAN_P, ATAN_Q")
     w(f"CHUNK = {int(g.chunk)}")
+    # the buffer's rows one cache line longer than a chunk: at a stride of 64 doubles
+    # (512 bytes) the rows of one lane fall into an eighth of the L1 cache's sets, which
+    # 64 rows fill and more rows thrash; 9 lines apart they spread over every set (the
+    # ferry's full-metric kernel 8 % faster, bench_kernel_revision)
+    w(f"STRIDE = {int(g.chunk) + (16 if g.f32 else 8)}")
     w("_AP0, _AP1, _AP2, _AP3, _AP4 = ATAN_P")
     w("_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = ATAN_Q")
     w("")
@@ -478,7 +509,7 @@ def _header(g):
     # balanced over the records instead
     w(I1 + "for c in range(n_tasks):")
     task_head(w, parameter_names(g.layout))
-    w(I2 + f"b = np.zeros({g.n_buf} * CHUNK{', dtype=np.float32' if g.f32 else ''})")
+    w(I2 + f"b = np.zeros({g.n_buf} * STRIDE{', dtype=np.float32' if g.f32 else ''})")
     if g.f32:
         w(I2 + f"ba = np.zeros({max(len(g.accs), 1)} * CHUNK)")
 
@@ -534,7 +565,7 @@ def _step_inputs(g):
     # first run of a layout.
     w(I2 + "for k in range(n_steps):")
     w(I3 + "if k == n_tr:")
-    w(I4 + f"for r in range({g.R_ACC} * CHUNK, {g.R_G} * CHUNK):")
+    w(I4 + f"for r in range({g.R_ACC} * STRIDE, {g.R_G} * STRIDE):")
     w(I4 + "    b[r] = 0.0")
     if g.f32:
         w(I4 + f"for r in range({len(g.accs)} * CHUNK):")
@@ -556,7 +587,7 @@ def _flow_angles(g):
     for ai, a in enumerate(g.acts):
         if not g.flow[ai]:
             continue
-        xr = _linear(a.flow_velocity, [f"b[{g.R_X + i} * CHUNK + j]" for i in range(g.n)],
+        xr = _linear(a.flow_velocity, [g.buf(g.R_X, i) for i in range(g.n)],
                      f"p_av_{ai}")
         xr = ORBITAL.flow_source(ai, a, xr)     # the water's own vertical velocity
         w(I3 + "beyond = 0")
@@ -567,13 +598,13 @@ def _flow_angles(g):
         w(I4 + "p = (((_AP0 * a + _AP1) * a + _AP2) * a + _AP3) * a + _AP4")
         w(I4 + "q = ((((a + _AQ0) * a + _AQ1) * a + _AQ2) * a + _AQ3) * a + _AQ4")
         w(I4 + "r = ax * (q + a * p) / q")
-        w(I4 + f"b[{g.R_ATAN[ai]} * CHUNK + j] = r if xr >= 0.0 else -r")
+        w(I4 + f"{g.buf(g.R_ATAN[ai])} = r if xr >= 0.0 else -r")
         w(I4 + "beyond |= 1 if ax > 0.66 else 0")
         w(I3 + "if beyond:")
         w(I4 + "for j in range(cw):")
         w(I4 + f"    xr = ({xr}) * p_inv_u")
         w(I4 + "    if abs(xr) > 0.66:")
-        w(I4 + f"        b[{g.R_ATAN[ai]} * CHUNK + j] = _atan(xr)")
+        w(I4 + f"        {g.buf(g.R_ATAN[ai])} = _atan(xr)")
 
 
 def _lane_state(g):
@@ -673,9 +704,12 @@ def _controllers(g):
         w(J + f"cmd = {core}")
         w(J + f"stp = (cmd - old{ai}) * p_a{ai}_lag")
         rs = g.size("sr", ai, "r")
-        w(J + f"rl{ai} = stp > {rs} or stp < -{rs}")
+        pre = f"act:{L.actuators[ai].name}:"
+        if pre + "rate" in g.need:      # the limits' margins (actuators.actuator_margins)
+            w(J + f"mr{ai} = abs(stp) - {rs}")
         w(J + f"nw = old{ai} + min(max(stp, -{rs}), {rs})")
-        w(J + f"al{ai} = nw > p_a{ai}_hi or nw < p_a{ai}_lo")
+        if pre + "amp" in g.need:
+            w(J + f"ma{ai} = max(nw - p_a{ai}_hi, p_a{ai}_lo - nw)")
         w(J + f"new{ai} = min(max(nw, p_a{ai}_lo), p_a{ai}_hi)")
         if g.has_i[ai]:
             isum = " + ".join(f"{buf(g.gain_row(ai, ii, 'i'))} * {g.ovar[ci.output]}"
@@ -703,9 +737,19 @@ def _quantities(g):
             g.lines_at(J, term.quantity_lines(ai, a, wanted, g.rise(ai)))
             qexpr.update({pre + q: e for q, e in term.quantity_sources(ai, a).items()})
         qexpr.update({pre + "angle": f"old{ai}", pre + "step": f"(new{ai} - old{ai})",
-                      pre + "amp": f"(1.0 if al{ai} else 0.0)",
-                      pre + "rate": f"(1.0 if rl{ai} else 0.0)", pre + "lift": f"l{ai}",
-                      pre + "dry": f"(0.0 if wet{ai} else 1.0)", pre + "aoa": f"aoa{ai}"})
+                      pre + "lift": f"l{ai}", pre + "aoa": f"aoa{ai}"})
+        # the condition quantities: the part of the step their margin is > 0, from the
+        # margin now and at the previous step (``optiride.metrics.crossing_portion``)
+        margins = {"amp": f"ma{ai}", "rate": f"mr{ai}", "dry": f"(-h{ai})"}
+        for term in PHYSICS:
+            margins.update(term.margin_sources(ai, a, lambda key, p, ai=ai: g.size(key, ai, p)))
+        for q, m in margins.items():
+            if m == "0.0":              # structurally never (a flap's cavitation)
+                qexpr[pre + q] = "0.0"
+            elif pre + q in g.R_MP:
+                qexpr[pre + q] = crossing(w, J, g.buf(g.R_MP[pre + q]), m, f"cq{ai}_{q}")
+            else:                       # no kept metric reduces it
+                qexpr[pre + q] = f"(1.0 if {m} > 0.0 else 0.0)"
         # added resistance D = dq f + di L^2 [kN] (optiride.drag), its power D U [kW]
         if pre + "drag" in need or pre + "drag_power" in need:
             frac = EMERGENCE.wetted_source(ai, a)
@@ -789,7 +833,7 @@ def _results(g):
     if g.f32:
         w(I4 + "acc_out[rec, lo + j, a] = ba[a * CHUNK + j]")
     else:
-        w(I4 + f"acc_out[rec, lo + j, a] = b[({g.R_ACC} + a) * CHUNK + j]")
+        w(I4 + f"acc_out[rec, lo + j, a] = b[({g.R_ACC} + a) * STRIDE + j]")
     # The threads are not in this source: ``optiride.kernel_threads`` runs step_tasks
     # over the tasks on numba's threads through a function pointer, one parallel
     # wrapper for every layout (numba compiled the whole loop with parallel=True 1.4-2.3

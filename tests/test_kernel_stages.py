@@ -182,130 +182,136 @@ def fingerprints(name, layout, record, precision):
             _sha("\n".join(repr(float(x)) for x in values)))
 
 
-#: The fingerprints of the generator before it was written in stages.
+#: The fingerprints of the generator before it was written in stages; the sources'
+#: hashes since re-taken for one intended change, the condition quantities (amp, rate,
+#: dry, cav, stall, vent) measured at their threshold crossings (``kernel.crossing``:
+#: each kept one's margin at the previous step in a buffer row of its own, and the
+#: part of the step it is positive), which every variant has (each has an actuator with
+#: its time-fraction metrics), and the buffer's rows padded by a cache line (``STRIDE``);
+#: the parameters' names and values did not change.
 EXPECTED = {
     'ferry': (
-        '38e3d8a9026629c03740dd993e1996537193934be1887e7096c3fd9c75b0451c',
+        'db9790ad933756b17f44fab86bcb37c05fbc846cb4fe8dba1a402b8684656883',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_record': (
-        '0afceb9d300a29ee54e0f528ac4c081b7ebeeec6f224a477f2356cd0c6892f56',
+        'c57e49c00038c0bdd752219871d13efefaab3bb4bf09238baefa9fd4b4a5c57c',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_f32': (
-        '79854980b12fbcba16c34f55be24cf814ff5861b83a445ede45cc73f4d58fe89',
+        '151ac2c7bc208e905302fd9ceaad8247cc267cb54411411c8000f89b20594048',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'ferry_f32_record': (
-        'c930a45970e125edaa34ce55db92edba7d035a409da203c840d687afed7e7175',
+        '4cdb38221134c005ed36c9cc4ad9a594eaa88491d1fd8d9df4c96e6bb868dc50',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'search': (
-        '647e4ba41f16dd1950509466e43f7998fd88823a0308868748726f2dc3d2fdec',
+        'dff32b07f37958c4a9ccb8735baaae57fefe3165b5e5e2eda6057e4cadd8f91a',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_f32': (
-        '93de73db3102d3ad4ab5e0558eae9aa1729ce3c11d8bcaf0d96afc8b16eddc56',
+        'f84533d448aac61cdeb33a46688e0d19974d5e9c6474a686bb0ef18df79c3cca',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_record': (
-        '029c3a4ec7034ddd205a93f005c6d456f1bf920d9c603e478b58f14e88b734bb',
+        'b1d5585416d3d49ef74de7fab9292b5e8bd47859c785ff7f3fcd129b05f29ef0',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'search_smooth': (
-        '2a7f88aa06f3d20d7bbacbaca95126ae04f98c3b549d6b862f6cbad708919a03',
+        'b9c3afdd80f6c4d19b49eda748b4b5a3d6bc9d51465f19ad31defe8abd2a4795',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'third_actuator': (
-        '8d5426c2bf42ecd0343685feccd71443779b09c39f4062dc717367804354080c',
+        'a0b6de1c0870874bf9c6bfb376993862915032604db7f5a14238d1434bc88f7d',
         '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
         '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
     'third_actuator_record': (
-        '545830a212a6125ab532967f5d11c8d44a7112fd62b7ff423edfdea5b7139d02',
+        '1e1bb803f9202f071feed277f46f989daf6e8eb48b00f77c4c33f9af5f364905',
         '6fb29880d45936531c2170a9d2e79f77c0ff1bcfe998fe78fec9dbaab34d8d6b',
         '9c812e175d56b031cbbcae5a94251adf3f1ee1ab5b8aeb91bcbffeaea73ced9b'),
     'bare_hull': (
-        'dfa6f2cd1d40af73d258c5e6b259c1424648378d39cadefc2bb576e7103d17e5',
+        '463ccd07a8537a9df7b09c7b48f49be3b0c3d7c0feaadcb7f3cf573ad124757d',
         '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
         'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
     'bare_hull_record': (
-        '97bdb8bef895cb3dd59ec9f9da766cf4d83da041cb445013bd11915dd1715f49',
+        'f6a7123a583c2f1162acae358b6656cfe441e1d6ca5a3357eea7937db35e437b',
         '3ea7c2bd123bdcc42ca38d16d4a93c75e3c63ce27efc6d07b22fd80ed8fea2fa',
         'ad27e4fd065f6bcaf53db4e9ec71c0961f0ad177898afb63c7b8dc077d2fbbdd'),
     'seed_ferry': (
-        '5f6cfb9ed20b85668ae71e38ad39cb2b99c330d248cabedf3cf1449a64052f6a',
+        '0bdcff64f14724f1ae2c6b242a56fa217f766a05e466832c62c61cbfbc27eb83',
         'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
         'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
     'seed_ferry_record': (
-        '4426974db9887f9c8eb6b9161e7e59df5e0fa2364bbef5df8729b07ed0ce3340',
+        'fa74005f25e0b942822275263f46812b88cc507c000297a7e8da0ddf099970d4',
         'b73fdbedd4ec5c1da1d58a08ded7715819c001dcce920a9f36a95829d1ae11f6',
         'ae09adb1726d332efcbedc84a5d88054df1efe125151291fb94bf9d91cba496f'),
     'pitch_pid': (
-        '7882651487c1bdc351206711ed5fcb22f4f1484f0a73a00d5d20fb2e55f58524',
+        '6ebb61eeebd9b5bb0b5e6fba4cb9a63e89c0c91c4ab6f55cd25dafc459846eed',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing': (
-        '6cf4fdd4a4f18315633168e79eb4f783d0d6765ea3320957530a506848730dc4',
+        'e21d5116988cf250fd9b5069b5e17f1f3b04a0ba9099cafcb80202e488791025',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing_f32': (
-        'd22bd8e2d908b202bfd43dbd652c3490bbe4837562c9f47bed30466fb9864722',
+        'fc35cadbfe5c207ac5226c629a14df67b3d730bad80d1c2b2f79147a7397229c',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'sizing_search': (
-        '9bbde1aa9fc55c8a763fca25eb9206bed31824ec083c06ead170bd961d57e6fa',
+        'ebf97fd3c1cef0d349cf54abc3caa6394b09737644e6cb8b0b6f0a7856f680be',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         '2e828bc7b3b7964507ae37ee026229df45d0eb82a43fa82e3d9202f6229de2b4'),
     'cavity_lift_off': (
-        '56632ff4ea1c3854cf9ee9561ba8a43ecc884148bcc452acf499f35e95f3337c',
+        'b4b9253f88bde27e31db14095a574a657a69c3ca911f5b3ea83e1e051148c176',
         'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
         'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
     'stall_off': (
-        '73aeb18814d51963e05ee94e5f9884d7d6d65b18016e45e51a32034d93f2630b',
+        '128910d38fbf03eb165c7a514c2c1f0f9f5a41177a85c560e545654e30413364',
         '13eae79507aa37c651297fa094f6db38d42667d09b04b5f0d5c22c468e58ba55',
         'a4cba7da7a8947d3f23ffa1b4c4219e7de05f421ca20dbdf8109f3e29d868989'),
     'smith_off': (
-        '8bfd98a27fa47d2d5454d707db262d26e7d79a29d38f01a715da5d4423261cfc',
+        '96340b983191ddf4ae1ff5abd8e965bc2533cf60024eee88253494f278741194',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'orbital_off': (
-        '4ce6195d29e7a7a1c13ef33beaec346fb13794210f050de6b3c221da7ae37e6b',
+        '06b5cbe1994944f7e57ac63818b3bbf24ef8f14852c5c876bbfbb3c59074d25c',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'emergence_off': (
-        'd75df11420d858cc6dfb5e99f628c8be4ed07dee09901ee248578be21948d11d',
+        '3754592d6d9a9c4e00be016f4f74b5bb568f13487f25d7f22484800e88c158fb',
         'ad3f60aa31637d90805ecef74224267c7557a81fff0c637292cd1907c3cf5f14',
         'db04ffaab1563a5e38aa8d751ed72c8090686c41879bc2f09ef80c7019be34b4'),
     'free_surface_on': (
-        'cb457877d5c69b7ffc6975cc18060c7d6d99fa58692c830d60969b3968ed62b5',
+        'e1f38f0d04dabdd9d2e0057fdeaae4c122d5c1d49d073c9ccb688d41977adf6a',
         'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
         'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
     'free_surface_sizing': (
-        '0a768832075370bfcb3584babec35102f4ea3cbd11032b330716a1135aa6298d',
+        '02225eda9706d3b3d7046fa4f260a4beaf84c3c0ba1250e1b5ff1ce48b1bf102',
         'b503e551c3af98502dd03a261e68ae3c08afdf7dd3ea28daf881a1989bc293e1',
         'd05ce3326f9cbdbd16ffc4968d90e5074aef8482c072b0671e021dc3958b1f17'),
     'section_fit_off': (
-        'd5e3bf38ef9436770e4d1bb508ecd14d20c932e0987adc9c54b5a629b6621b6f',
+        'cd9183529c2651d90f4063a4ae7b25b5dd28e98b8a73dc2bd39999d983ddc322',
         '5f2a25d7b986575488bf0c795b4d392d6ad8b4fa4a4c1fe2b3254b884820c382',
         '0742ca970173eabed769bedc3ee63634b2aa7a500888463e9ef273961e582295'),
     'tfoil_no_cavitation': (
-        'ac2386cf07a52892fd5edfce59e7ddc8cf3c9453fa77ffaf209142c62361b325',
+        'd1666a06d85ae409213e699c3ba2be16828a7c47b0392aa34ea1ea170b3e868c',
         'e2c86021d933ae49b19dad41565292429bad608ab8df1a4ecae3bc182d52e3d0',
         'a0c26912bc5ae158b003b0dde1fcd7287c5c2e8bd3b43c2e96d25973deab29be'),
     'flaps_cavitate': (
-        'f7611f6e3143e15bfcf3ebbbbf247d637f49f8d74e7a1da780d0f862ccca9207',
+        'dea0662eeef5a66e37de266b078c2a03e5dcacffe57c0a80ca9910f7bd1105b0',
         '8d66c1a4e9b184ab787fee18ad03eb8173060825c9882d67f84b549fe59c7d4b',
         'e6911cc78e46013dbd01ec843b9bb9e316c240a83085d9cc3cc500849878c98e'),
     'no_flow_terms': (
-        '773a76214c807d4cd7324b243312cf2efe8a087f40332ae642f0d24b69a9635a',
+        'f84d6dd1c90c6ac9627b7e67f66d95e3b537acb8201f1fdb4d5780d265000208',
         'ee666647f6078fcb8810954dff1caeb216f3d6ed8b5668e8c91003fcc20f2d4d',
         '16dcb4211deb8b5f46ae504880518f05c3cef3452e3e9aeedf277a2dbd3ed65e'),
     'sway_roll_memory': (
-        '4c86a5f8f156955cac729448232c3e5386995f7f4f5a685a91a126e56ba0da07',
+        '7ae86e37682b8932a9b6865c930e206a19021c9cf8a795531ee2b93eac3de062',
         '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
         '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
     'sway_roll_memory_record': (
-        '0b0f12b2f6fb6bea5f446e3d9b148f6993ee46c3b68508263ad14d46224cd4fc',
+        '40bcab59b1e63bd7a9c510f62cb4e6f6922f2a6fcd227bcbf133f921eeee7b34',
         '6f3ebad77192cdc2cded0ed085d868ba5b7c3caa006527972fe8890d37d175e3',
         '2dbf7bcc3bc1b506b7df4209fb67344e34bb6170e513cbb626aeb76ce1b615e3'),
 }
