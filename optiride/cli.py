@@ -951,10 +951,15 @@ def _usage():
              " optiride --version)",
              "", "commands:"]
     lines += [f"  {name:<10} {text}" for name, text in COMMANDS.items()]
+    from optiride.sea_settings import SETTINGS
+
+    d = SETTINGS["default"]
     lines += ["", "With no command, the options are those of 'run'; its defaults: "
               f"--problem paper (40 kn, SSN5, head seas), --gens {DEFAULT_GENS}, --pop "
-              f"{DEFAULT_POP}, --algorithm nsga2, --seeds 2 wave realisations of "
-              "--duration 600 s after --transient 100 s at dt 0.025 s, --max-amp-limit "
+              f"{DEFAULT_POP}, --algorithm nsga2, --settings default: --seeds {d.n_seeds} "
+              f"wave realisations of --duration {d.duration_s:g} s after --transient "
+              f"{d.transient_s:g} s at dt {d.dt_s:g} s, the sea periodic on the "
+              f"{d.sea_period}, --max-amp-limit "
               "and --max-rate-limit 0.2 (fractions of the time steps), --n-jobs -1 (all "
               "cores), --out runs/<problem>-<time>."]
     return "\n".join(lines)
