@@ -32,7 +32,9 @@ text, whose machine code lands at other addresses, differ by a few per cent).
 
 ``--search``: every layout keeps only the metrics the paper problem's search mode
 reduces (``optiride.metrics.needed`` of its ``search_metric_names``), the kernel of a
-generation; ``--threads``: numba's threads (default: all).
+generation; ``--threads``: numba's threads (default: all); ``--cpu-time``: each call
+timed by the process's CPU time instead of the wall clock (on a machine that others
+load, with ``--threads 1``: the kernel's own time).
 
 The default revision, 5140628, is main as it was before the actuators became one list
 and the calibration an effective area.
@@ -120,7 +122,8 @@ def _search_subset(layout, metrics_module):
     return dataclasses.replace(layout, metrics=metrics_module.needed(layout.metrics, names))
 
 
-def run(revision=REVISION, rounds=20, n=512, duration_s=600.0, search=False, threads=None):
+def run(revision=REVISION, rounds=20, n=512, duration_s=600.0, search=False, threads=None,
+        cpu_time=False):
     """The three kernels timed (see the module's doc); a dict of figures."""
     sys.path.insert(0, str(HERE))
     from bench_simulator import population
@@ -189,16 +192,18 @@ def run(revision=REVISION, rounds=20, n=512, duration_s=600.0, search=False, thr
     best = dict.fromkeys(kernels, float("inf"))
     order = ("old", "new", "default", "new_twin", "old_again", "old_again", "new_twin",
              "default", "new", "old")
+    clock = time.process_time if cpu_time else time.perf_counter
     for _ in range(rounds):
         for label in order:
             time.sleep(0.03)
-            t0 = time.perf_counter()
+            t0 = clock()
             kernels[label].call()
-            best[label] = min(best[label], time.perf_counter() - t0)
+            best[label] = min(best[label], clock() - t0)
     work = n * old_loop.n_steps
     rate = {k: work / v for k, v in best.items()}
     return {"unit": "candidate-steps/s", "candidates": n, "steps": int(old_loop.n_steps),
             "threads": threads, "revision": revision, "search": bool(search),
+            "clock": "process CPU time" if cpu_time else "wall",
             "old": rate["old"], "new": rate["new"], "default": rate["default"],
             "new_over_old": rate["new"] / rate["old"],
             "default_over_old": rate["default"] / rate["old"],
@@ -224,9 +229,12 @@ def main(argv=None):
     ap.add_argument("--search", action="store_true",
                     help="only the paper problem's search-mode metrics")
     ap.add_argument("--threads", type=int, default=None, help="numba threads (default all)")
+    ap.add_argument("--cpu-time", action="store_true",
+                    help="time the process's CPU time, not the wall (a loaded machine)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
-    r = run(a.revision, a.rounds, a.candidates, search=a.search, threads=a.threads)
+    r = run(a.revision, a.rounds, a.candidates, search=a.search, threads=a.threads,
+            cpu_time=a.cpu_time)
     if a.json:
         print(json.dumps(r, indent=2))
         return
