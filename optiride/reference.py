@@ -239,7 +239,6 @@ def _metrics_from_histories(loop, hist, acts=None):
 
         def full(key):                  # the whole record, transient included
             return hist[f"{p}_{key}"]
-        wet = hs("h") > 0.0
         if q == "step":
             return hs("new_angle") - hs("angle")
         if q in ("angle", "lift", "aoa"):
