@@ -116,6 +116,8 @@ class _Kernel:
 
 def _search_subset(layout, metrics_module):
     """``layout`` with only the paper problem's search-mode metrics."""
+    if str(HERE.parent) not in sys.path:        # the checkout's ``problems``
+        sys.path.insert(0, str(HERE.parent))
     from problems import make_problem
 
     names = make_problem("paper").search_metric_names()
