@@ -489,8 +489,8 @@ def _header(g):
     w(f"CHUNK = {int(g.chunk)}")
     # the buffer's rows one cache line longer than a chunk: at a stride of 64 doubles
     # (512 bytes) the rows of one lane fall into an eighth of the L1 cache's sets, which
-    # 64 rows fill and more rows thrash; 9 lines apart they spread over every set (the
-    # ferry's full-metric kernel 8 % faster, bench_kernel_revision)
+    # 64 rows fill and more rows thrash; 9 lines apart they spread over every set
+    # (docs/performance.md: the crossing-time fractions' cost)
     w(f"STRIDE = {int(g.chunk) + (16 if g.f32 else 8)}")
     w("_AP0, _AP1, _AP2, _AP3, _AP4 = ATAN_P")
     w("_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = ATAN_Q")
