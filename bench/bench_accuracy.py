@@ -590,7 +590,8 @@ def report(out):
 def markdown_table(out):
     """The candidates table as Markdown, in objective error over tolerance: today's
     setting, each factor moved alone from it, the cheapest setting at today's error or
-    less, and the three cheapest settings (the JSON holds every setting)."""
+    less, the cheapest by a resolved margin (the chosen one), and the three cheapest
+    settings (the JSON holds every setting)."""
     probs = list(out["candidates"][0]["error"]) if out["candidates"] else []
     objs = {p: [n for n in out["problems"][p]["quantities"] if not is_constraint(n)] for p in probs}
     head = ["sea period", "dt [s]", "transient [s]", "record [s]", "realisations",
@@ -604,7 +605,8 @@ def markdown_table(out):
         return sum(r[k] != v for k, v in zip(key, today)) <= 1
 
     rows = out["candidates"]
-    pick = [r for r in rows if moved_alone(r)] + [r for r in rows if r["qualifies"]][:1] + rows[:3]
+    pick = [r for r in rows if moved_alone(r)] + [r for r in rows if r["qualifies"]][:1] + \
+        [r for r in rows if r["qualifies"] and is_resolved(r)][:1] + rows[:3]
     seen = {}
     for r in pick:
         seen[tuple(r[k] for k in key)] = r
