@@ -130,11 +130,12 @@ def _imbalance(pop, threads, records):
 def _run(argv):
     from optiride.cli import main
 
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         code = main(["run", *argv, "--quiet"])
     if code != 0:
-        raise RuntimeError(f"optiride run {' '.join(argv)} exited {code}")
+        raise RuntimeError(f"optiride run {' '.join(argv)} exited {code}: "
+                           f"{err.getvalue().strip()[-2000:]}")
 
 
 def _problem_and_pop(argv):
