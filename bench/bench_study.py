@@ -57,10 +57,18 @@ the plain archive update and history row (``optiride.study.archive_reference``) 
 pymoo's own NSGA-II operators (before ``optiride.study.nsga2_columns``), then
 with the incremental ones, and the two archives (with the history's hypervolume) are
 replayed on the offspring the second run recorded, interleaved
-(``archive_plain_over_incremental``, and whether they gave the same bits).
+(``archive_plain_over_incremental``, and whether they gave the same bits). Each phase
+is timed in wall time and in the main thread's CPU time (``cpu_phases_...``,
+``time.thread_time``: the kernel's other threads are not in it), which the other work
+of a shared machine inflates far less. ``--optimiser-sides current``: the current code
+alone. ``--baseline-tree PATH``: instead, the current code beside another revision's
+checkout at PATH (its optiride first on the path of a process of its own, timed by
+this script), alternating ``--rounds`` times; each run's front.csv and history.csv
+digests say whether they gave the same bits (``optimiser_same_bits``).
 
     python bench/bench_study.py [--json] [--only default|grid|kernel|optimiser]
-        [--sustain S] [--optimiser-gens N] [--save PATH]
+        [--sustain S] [--optimiser-gens N] [--optimiser-sides both|current]
+        [--baseline-tree PATH [--rounds R]] [--save PATH]
 """
 
 from __future__ import annotations
@@ -606,9 +614,9 @@ def main(argv=None):
                     help="the optimiser's runs: the plain and the current code with the "
                          "archive replay (both), or the current code alone")
     ap.add_argument("--baseline-tree", metavar="PATH",
-                    help="with --only optimiser: also time the optimiser of the source "
-                         "tree PATH (another revision's checkout), alternating with this "
-                         "one's")
+                    help="the optimiser's runs: this code's beside those of the source "
+                         "tree PATH (another revision's checkout), alternating (in place "
+                         "of the plain side and the archive replay)")
     ap.add_argument("--rounds", type=int, default=2, metavar="R",
                     help="rounds of the --baseline-tree comparison (default 2)")
     ap.add_argument("--sustain", type=float, default=60.0, metavar="S",
