@@ -58,11 +58,14 @@ def pytest_configure(config):
 
 def pytest_sessionfinish(session, exitstatus):
     """(plugin) Write the imported optiride modules (by name) and the files of the code
-    exec() ran to $BENCH_FAST_SUBSET_MODULES."""
+    exec() ran to $BENCH_FAST_SUBSET_MODULES; each pytest-xdist worker (a process of
+    its own) to that name followed by ``.`` and its id, beside it."""
     path = os.environ.get(_OUT)
     if path:
+        worker = os.environ.get("PYTEST_XDIST_WORKER")
         names = sorted(m for m in sys.modules if m == "optiride" or m.startswith("optiride."))
-        Path(path).write_text(json.dumps({"modules": names, "executed": sorted(_EXECUTED)}))
+        Path(f"{path}.{worker}" if worker else path).write_text(
+            json.dumps({"modules": names, "executed": sorted(_EXECUTED)}))
 
 
 def package_modules():
@@ -77,10 +80,16 @@ def package_modules():
     return out
 
 
-def _touched(record):
+def _touched(modules_file):
+    """The modules that the run's processes (pytest's and its xdist workers') imported
+    or exec()uted."""
     by_path = package_modules()
-    executed = (str(Path(f).resolve()) for f in record["executed"])
-    return set(record["modules"]) | {by_path[p] for p in executed if p in by_path}
+    out = set()
+    for path in [modules_file, *modules_file.parent.glob(modules_file.name + ".*")]:
+        record = json.loads(path.read_text())
+        executed = (str(Path(f).resolve()) for f in record["executed"])
+        out |= set(record["modules"]) | {by_path[p] for p in executed if p in by_path}
+    return out
 
 
 def run_once(modules_file):
@@ -118,7 +127,7 @@ def main(argv=None):
             if proc.returncode != 0:
                 print(proc.stdout[-4000:], proc.stderr[-2000:], sep="\n")
                 break
-            imported = _touched(json.loads((Path(tmp) / "modules.json").read_text()))
+            imported = _touched(Path(tmp) / "modules.json")
     missing = sorted(set(package_modules().values()) - (imported or set()))
     print(f"modules of optiride not imported by the fast subset: {', '.join(missing) or 'none'}")
     git = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"],

@@ -870,7 +870,7 @@ def _cache_dir():
     for folder in (base, Path(tempfile.gettempdir()) / f"optiride-kernels-{os.getuid() if hasattr(os, 'getuid') else 0}"):
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            probe = folder / ".probe"
+            probe = folder / f".probe.{os.getpid()}"    # its own: processes share the folder
             probe.write_text("")
             probe.unlink()
             return folder

@@ -1,13 +1,19 @@
 """run_pareto.py fed malformed values and faults (issue: "A full disk or an unwritable
 output folder: a clear error before hours are spent").
 
-Every case goes through the public command line in a subprocess and must end with
-exit status != 0, exactly one line on stderr (``optiride: error: ...``) that
-names what was wrong, no traceback, no hang (a subprocess timeout), no new folder for
-a refused new run, and not one byte changed in an existing run folder. Budgets are
-tiny: almost every error is raised before anything is simulated.
+Every case goes through the public command line, ``optiride.cli.main(argv)`` (what
+the shim and the ``optiride`` command call) in this process from the workspace folder,
+and must end with exit status != 0, exactly one line on stderr (``optiride: error:
+...``) that names what was wrong, no traceback (an exception that escapes ``main``
+fails the test), no hang (past TIMEOUT_S the process ends with a traceback of where it
+hung), no new folder for a refused new run, and not one byte changed in an existing
+run folder. ``test_a_real_process_gives_the_same_status_and_line`` runs one case of
+each kind through the shim in a real process as well: the same exit status and the
+same one line on stderr as in-process. Budgets are tiny: almost every error is raised
+before anything is simulated.
 """
 
+import faulthandler
 import hashlib
 import os
 import resource
@@ -19,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from optiride.cli import main
 from optiride.study.checkpoint import read_checkpoint
 from optiride.study.results import read_front
 from optiride.vessel import DEFAULT_VESSEL_FILE
@@ -29,10 +36,30 @@ TINY = ["--duration", "30", "--transient", "10", "--seeds", "1", "--pop", "8",
 TIMEOUT_S = 120
 
 
-def cli(args, cwd, timeout=TIMEOUT_S, preexec_fn=None):
+def process(args, cwd, timeout=TIMEOUT_S, preexec_fn=None):
+    """The shim run_pareto.py with ``args`` in a real process started in ``cwd``."""
     return subprocess.run([sys.executable, str(SCRIPT), *map(str, args)], cwd=cwd,
                           capture_output=True, text=True, timeout=timeout,
                           preexec_fn=preexec_fn)
+
+
+@pytest.fixture
+def cli(capsys, monkeypatch):
+    """``cli(args, cwd)``: ``optiride.cli.main(args)`` in this process, from the folder
+    ``cwd``, as a CompletedProcess of its exit status and of what it wrote to stdout and
+    stderr. A call that has not returned after TIMEOUT_S ends this (test) process with a
+    traceback of every thread, as a subprocess timeout would fail the test."""
+    def run(args, cwd):
+        monkeypatch.chdir(cwd)
+        capsys.readouterr()
+        faulthandler.dump_traceback_later(TIMEOUT_S, exit=True, file=sys.__stderr__)
+        try:
+            code = main([str(a) for a in args])
+        finally:
+            faulthandler.cancel_dump_traceback_later()
+        out, err = capsys.readouterr()
+        return subprocess.CompletedProcess(args, code, out, err)
+    return run
 
 
 def assert_one_line_error(proc, *needles):
@@ -140,7 +167,7 @@ NEW_RUN_CASES = [
 @pytest.mark.parametrize("args, needles", [c[1:] for c in NEW_RUN_CASES],
                          ids=[c[0] for c in NEW_RUN_CASES])
 @pytest.mark.subprocess
-def test_malformed_run_settings(ws, args, needles):
+def test_malformed_run_settings(ws, cli, args, needles):
     out = ws / "new"
     budget = [] if {"--gens", "--time"} & set(args) else ["--gens", "1"]
     settings = [v for i, v in enumerate(TINY)
@@ -156,7 +183,7 @@ def test_malformed_run_settings(ws, args, needles):
     ("good", ["good", "refusing to overwrite"]),   # an existing run
 ])
 @pytest.mark.subprocess
-def test_unusable_output_folder(ws, target, needles):
+def test_unusable_output_folder(ws, cli, target, needles):
     before = {p.name: digest(ws / p.name) if p.is_dir() else p.read_bytes()
               for p in ws.iterdir()}
     assert_one_line_error(cli(["--out", target, "--gens", "1", *TINY], cwd=ws), *needles)
@@ -172,8 +199,8 @@ def test_read_only_parent_folder(tmp_path):
     parent.mkdir()
     parent.chmod(0o555)
     try:
-        assert_one_line_error(cli(["--out", parent / "run", "--gens", "1", *TINY],
-                                  cwd=tmp_path), "cannot write")
+        assert_one_line_error(process(["--out", parent / "run", "--gens", "1", *TINY],
+                                      cwd=tmp_path), "cannot write")
         assert not (parent / "run").exists()
     finally:
         parent.chmod(0o755)
@@ -219,7 +246,7 @@ RESUME_CASES = [
 @pytest.mark.parametrize("damage, extra, needles", [c[1:] for c in RESUME_CASES],
                          ids=[c[0] for c in RESUME_CASES])
 @pytest.mark.subprocess
-def test_resume_of_a_damaged_or_foreign_run_changes_nothing(ws, damage, extra, needles):
+def test_resume_of_a_damaged_or_foreign_run_changes_nothing(ws, cli, damage, extra, needles):
     if damage is None:   # the checkpoint of another run of the same problem
         def damage(f):
             shutil.copy(ws / "other" / "checkpoint.pkl", f / "checkpoint.pkl")
@@ -235,7 +262,7 @@ def test_resume_of_a_damaged_or_foreign_run_changes_nothing(ws, damage, extra, n
     ("nowhere", ["nowhere", "no such folder"]),
 ])
 @pytest.mark.subprocess
-def test_resume_of_something_that_is_not_a_run(ws, target, needles):
+def test_resume_of_something_that_is_not_a_run(ws, cli, target, needles):
     assert_one_line_error(cli(["--resume", target, "--gens", "3"], cwd=ws), *needles)
     assert list((ws / "empty").iterdir()) == []
 
@@ -264,7 +291,7 @@ EXPORT_CASES = [
 @pytest.mark.parametrize("args, needles", [c[1:] for c in EXPORT_CASES],
                          ids=[c[0] for c in EXPORT_CASES])
 @pytest.mark.subprocess
-def test_export_refuses_bad_choices(ws, args, needles):
+def test_export_refuses_bad_choices(ws, cli, args, needles):
     before = digest(ws / "good")
     assert_one_line_error(cli(["export", "good", *args], cwd=ws), *needles)
     assert digest(ws / "good") == before
@@ -276,19 +303,49 @@ def test_export_refuses_bad_choices(ws, args, needles):
     (["export", "empty", "--pick", "knee"], ["not a run folder"]),
 ])
 @pytest.mark.subprocess
-def test_inspect_and_export_of_bad_targets(ws, args, needles):
+def test_inspect_and_export_of_bad_targets(ws, cli, args, needles):
     before = digest(ws / "good")
     assert_one_line_error(cli(args, cwd=ws), *needles)
     assert digest(ws / "good") == before
 
 
 @pytest.mark.subprocess
-def test_damaged_front_is_refused_by_export_and_inspect(ws):
+def test_damaged_front_is_refused_by_export_and_inspect(ws, cli):
     folder = _copy_run(ws, "damaged-front", lambda f: _truncate(f / "front.csv"))
     before = digest(folder)
     for args in (["export", folder, "--pick", "knee"], ["inspect", folder]):
         assert_one_line_error(cli(args, cwd=ws), "front.csv", "damaged")
     assert digest(folder) == before
+
+
+# One case of each kind (an option's value, an unknown option, the output folder, a
+# resume target, export, inspect), run in a real process through the shim.
+PROCESS_CASES = {
+    "pop-text": ["--pop", "abc", "--gens", "1", "--duration", "30", "--out", "new"],
+    "unknown-option": ["--colour", "blue", "--gens", "1", *TINY, "--out", "new"],
+    "existing-run": ["--out", "good", "--gens", "1", *TINY],
+    "resume-empty": ["--resume", "empty", "--gens", "3"],
+    "export-pick": ["export", "good", "--pick", "best"],
+    "inspect-empty": ["inspect", "empty"],
+}
+
+
+@pytest.mark.subprocess
+def test_a_real_process_gives_the_same_status_and_line(ws, cli):
+    """The shim ``python run_pareto.py ...`` in real processes (started together): each
+    ends with the status and the one line on stderr that ``main`` gives in-process, and
+    nothing on stdout."""
+    procs = {name: subprocess.Popen([sys.executable, str(SCRIPT), *args], cwd=ws,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                    text=True)
+             for name, args in PROCESS_CASES.items()}
+    for name, p in procs.items():
+        out, err = p.communicate(timeout=TIMEOUT_S)
+        real = subprocess.CompletedProcess(p.args, p.returncode, out, err)
+        line = assert_one_line_error(real)
+        here = cli(PROCESS_CASES[name], cwd=ws)
+        assert (real.returncode, line, out) == (here.returncode, here.stderr.strip(), ""), name
+    assert not (ws / "new").exists()
 
 
 def test_a_full_disk_is_refused_before_anything_runs(tmp_path, monkeypatch, capsys,
@@ -312,7 +369,7 @@ def test_a_full_disk_is_refused_before_anything_runs(tmp_path, monkeypatch, caps
 
 
 @pytest.mark.subprocess
-def test_disk_full_during_a_run_keeps_a_resumable_checkpoint(ws, tmp_path):
+def test_disk_full_during_a_run_keeps_a_resumable_checkpoint(ws, tmp_path, cli):
     """The disk fills up mid-run (simulated with a file-size limit, RLIMIT_FSIZE: writes
     past it fail with EFBIG, as a full disk fails with ENOSPC). The run stops with one
     line naming the generation its checkpoint holds; no file is half written; resumed
@@ -324,8 +381,8 @@ def test_disk_full_during_a_run_keeps_a_resumable_checkpoint(ws, tmp_path):
 
     args = ["--gens", "400", "--seed", "3", "--checkpoint-every", "1", "--quiet", *TINY]
     folder = tmp_path / "run"
-    line = assert_one_line_error(cli(["--out", folder, *args], cwd=tmp_path,
-                                     preexec_fn=small_disk), "cannot write", "--resume")
+    line = assert_one_line_error(process(["--out", folder, *args], cwd=tmp_path,
+                                         preexec_fn=small_disk), "cannot write", "--resume")
     state = read_checkpoint(folder)                       # intact, and says where it is
     assert f"generation {state['n_gen']}" in line and 2 <= state["n_gen"] < 400
     assert not [p for p in folder.iterdir() if p.name.endswith(".tmp")]

@@ -82,7 +82,13 @@ def test_inspect_and_export_from_the_command_line(finished_run, tmp_path, capsys
     assert json.loads(capsys.readouterr().out)["pick"] == "knee"
 
 
-def test_error_cases_exit_cleanly(tmp_path, finished_run):
+def test_error_cases_exit_cleanly(tmp_path, finished_run, capsys, monkeypatch):
+    """Each bad command line through ``optiride.cli.main(argv)`` in-process, from
+    tmp_path: a non-zero status and one line on stderr (the same in a real process:
+    tests/test_cli_bad_input.py, test_a_real_process_gives_the_same_status_and_line)."""
+    from optiride.cli import main
+
+    monkeypatch.chdir(tmp_path)
     (tmp_path / "empty").mkdir()
     before = (finished_run / "run.json").read_bytes()
     cases = [
@@ -105,12 +111,11 @@ def test_error_cases_exit_cleanly(tmp_path, finished_run):
         ("export", finished_run, "--pick", "knee", "--format", "xml"),
         ("--no-such-option",),
     ]
-    procs = [subprocess.Popen([sys.executable, str(SCRIPT), *map(str, args)], cwd=tmp_path,
-                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for args in cases]                                   # in parallel: fast
-    for args, p in zip(cases, procs):
-        out, err = p.communicate(timeout=300)
-        assert_clean_error(subprocess.CompletedProcess(args, p.returncode, out, err))
+    for args in cases:
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        out, err = capsys.readouterr()
+        assert_clean_error(subprocess.CompletedProcess(args, code, out, err))
     assert (finished_run / "run.json").read_bytes() == before     # never overwritten
     assert not (tmp_path / "a").exists() and not (tmp_path / "c").exists()
 
