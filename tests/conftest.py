@@ -22,6 +22,39 @@ from optiride.vessel import default_vessel
 SLOW_KINDS = ("subprocess", "dask", "browser", "statistical")
 
 
+def pytest_configure(config):
+    """The suite's processes (pytest-xdist's workers) share one compiled-kernel cache."""
+    _lock_numba_cache_saves()
+
+
+def _lock_numba_cache_saves():
+    """Numba adds an entry to a function's on-disk cache in three steps: read the index,
+    write the index with a new data file's name, write that data file (each write
+    atomic). Two processes adding *different* signatures of one function at the same
+    moment read the same index, choose the same name, and can leave the index naming one
+    signature beside the other's machine code. Here each addition holds an exclusive
+    lock (fcntl) on a file beside the index, so the two test workers take turns. (Two
+    processes compiling the *same* signature write the same entry: harmless.)"""
+    try:
+        import fcntl
+
+        from numba.core import caching
+    except ImportError:               # no fcntl (not POSIX): nothing shared to guard
+        return
+    cls = caching.IndexDataCacheFile
+    if getattr(cls.save, "locked", False):
+        return
+    save = cls.save
+
+    def locked_save(self, key, data):
+        with open(self._index_path + ".lock", "a") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+            save(self, key, data)
+
+    locked_save.locked = True
+    cls.save = locked_save
+
+
 @pytest.hookimpl(tryfirst=True)          # before -m deselects
 def pytest_collection_modifyitems(config, items):
     """Every subprocess, dask, browser or statistical test is slow as well."""

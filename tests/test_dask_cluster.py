@@ -135,7 +135,10 @@ def test_two_simulators_on_one_backend_do_not_mix(backend, ferry, sim):
 
 def test_worker_killed_mid_generation_is_recomputed(ferry):
     """SIGKILL one of two worker processes while it is computing chunks of a
-    generation (8192 candidates x 2 seas x 600 s, four chunks).
+    generation (4096 candidates x 2 seas x 300 s, four chunks of 1024 candidates, about
+    0.25 s each on one core of the AMD EPYC machine: long enough that the victim is
+    caught in the middle of its chunks, as with the 8192 x 600 s generation this test
+    ran before, at a quarter of the work).
 
     What happens (pinned here): dask notices the lost worker and computes the chunks
     it was running again (from a surviving replica of the scattered seas, or, if the
@@ -144,9 +147,9 @@ def test_worker_killed_mid_generation_is_recomputed(ferry):
     equals the in-process result exactly: every chunk is present once with its own
     values (nothing lost, nothing counted twice, no stale or partial chunk)."""
     # dt fixed at 0.05 s (not the default) so that the work per chunk stays fixed.
-    sim = BatchSimulator(ferry, [SeaCondition(40.0, 5, seed=s, duration_s=600.0,
+    sim = BatchSimulator(ferry, [SeaCondition(40.0, 5, seed=s, duration_s=300.0,
                                               transient_s=10.0) for s in (0, 1)], dt=0.05)
-    g = random_gains(8192, seed=7)
+    g = random_gains(4096, seed=7)
     want = sim.run(g, n_jobs=2)
     backend = DaskBackend(n_workers=2)
     try:
@@ -178,8 +181,9 @@ def test_worker_killed_mid_generation_is_recomputed(ferry):
                 f"{worker.is_alive()}, raised: {out.get('error')!r}, workers now: "
                 f"{sorted(backend.client.run(os.getpid))}, at the start: {sorted(pids)})")
             time.sleep(0.02)
-        # Read what the victim holds and kill it at once: a chunk takes ~0.5 s, so none
-        # of these can finish in between (a pause here let one finish under load).
+        # Read what the victim holds and kill it at once: a chunk takes ~0.25 s, a poll
+        # 20 ms, so none of these can finish in between (a pause here let one finish
+        # under load).
         running = processing[victim]
         os.kill(pids[victim], signal.SIGKILL)
         assert worker.is_alive(), "premise: the generation was still running at the kill"

@@ -87,12 +87,20 @@ def _hang_up(pid, master):
     os.waitpid(pid, 0)
 
 
+def _ended(text):
+    """True once the console log shows the command's last line: its summary ("...;
+    wrote RUN/front.csv ..."), its one-line error, or a traceback. (Not any "error": the
+    short-record warning at the start speaks of the MSI's standard error.)"""
+    return any("; wrote " in line or line.startswith("optiride: error")
+               or line.startswith("Traceback") for line in text.splitlines())
+
+
 def _status_when_done(folder, log, timeout_s=300):
     """run.json once the run's process has ended (its log's last line written)."""
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout_s:
         text = log.read_text(errors="replace") if log.is_file() else ""
-        if "wrote " in text or "error" in text:     # the command's last line
+        if _ended(text):                             # the command's last line
             time.sleep(0.3)
             return json.loads((folder / "run.json").read_text()), text
         time.sleep(0.1)
