@@ -62,7 +62,8 @@ XTOL = 1e-6
 METHOD = (
     "Sequential root finding (scipy.optimize.brentq, xtol 1e-6) on the time-domain batch "
     "simulator (optiride.simulate, saturations, emergence and all) at 40 kn, SSN5 "
-    "(Bretschneider Hs 3.25 m, Tp 10.0 s, head seas, random-phase synthesis), mean over "
+    "(Bretschneider Hs 3.25 m, Tp 10.0 s, head seas, random-phase synthesis periodic on "
+    "the whole simulated time), mean over "
     "seeds 0..n-1 with common random numbers. Step 1: hull.damping_scale (all b_ij) so "
     "that the ship alone (no actuators) has mean |WVA| = 1.62 m/s^2. Step 2: with that "
     "damping, the T-foil's effective area (area_scale x its stated area, chord and span x "
@@ -72,8 +73,12 @@ METHOD = (
 
 
 def conditions(n_seeds, duration_s, first_seed=0):
-    """The calibration seas: 40 kn, SSN5, seeds first_seed .. first_seed + n - 1."""
-    return [SeaCondition(SPEED_KN, SSN, seed=s, duration_s=float(duration_s))
+    """The calibration seas: 40 kn, SSN5, seeds first_seed .. first_seed + n - 1, the
+    sea periodic on the whole simulated time (``SeaCondition.period`` "simulation"), as
+    the stored calibrations were made: a rerun reproduces them, and an expectation over
+    seeds does not depend on the period but for the frequency grid's spacing."""
+    return [SeaCondition(SPEED_KN, SSN, seed=s, duration_s=float(duration_s),
+                         period="simulation")
             for s in range(first_seed, first_seed + int(n_seeds))]
 
 

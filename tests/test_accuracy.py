@@ -157,7 +157,9 @@ def test_bench_quick_json(bench, capsys):
                                                r["realisations"], r["period"]) == (
         legacy.dt_s, legacy.transient_s, legacy.duration_s, legacy.n_seeds, legacy.sea_period)]
     assert today and today[0]["qualifies"]
-    assert out["speedup_at_equal_error"] >= 1.0
+    # the quick run resolves few margins: the chosen setting may be none
+    assert out["cheapest_speedup"] >= 1.0
+    assert out["speedup_at_equal_error"] is None or out["speedup_at_equal_error"] >= 1.0
     for p in out["problems"].values():
         for name in ("msi_pct", "cavitation_frac", "effort_frac"):
             assert p["today_error"][name]["error"] > 0

@@ -24,9 +24,12 @@ from optiride.vessel import default_vessel
 
 # The calibration's own sea (40 kn SSN5, seed 0) cut short: 60 s scored after its
 # default 50 s transient (SeaCondition), so calibrate, evaluate and inspect share it.
-SEA = ["--duration", "60", "--transient", "50", "--seeds", "1", "--n-jobs", "1"]
+# The calibration's seas: dt 0.025 s, periodic on the whole simulated time
+# (optiride.calibrate.conditions), which the runs here share.
+SEA = ["--duration", "60", "--transient", "50", "--seeds", "1", "--n-jobs", "1",
+       "--dt", "0.025", "--sea-period", "simulation"]
 RUN = ["--duration", "40", "--transient", "10", "--seeds", "2", "--n-jobs", "1",
-       "--pop", "8", "--quiet"]
+       "--pop", "8", "--quiet", "--dt", "0.025", "--sea-period", "simulation"]
 VAL = ["--validation-seeds", "2", "--validation-duration", "60"]
 
 
@@ -101,7 +104,8 @@ def test_standard_error_columns_equal_the_spread_of_the_validation_seas(runs):
               "se_obj_effort_frac"):
         assert c in cols, c
     sim = BatchSimulator(default_vessel(), [SeaCondition(40.0, 5, seed=s, duration_s=60.0,
-                                                         transient_s=10.0) for s in (2, 3)])
+                                                         transient_s=10.0, period="simulation")
+                                  for s in (2, 3)])
     msi = sim.run(A[:, [cols.index(n) for n in sim.gain_names]]).metrics["msi_pct"]
     spread = msi.std(axis=1, ddof=1)
     np.testing.assert_allclose(A[:, cols.index("val_se_obj_msi_pct")], spread / math.sqrt(2),
@@ -158,7 +162,8 @@ def test_validation_columns_equal_an_independent_resimulation(runs):
         assert c in cols, c
     vessel = default_vessel()
     sim = BatchSimulator(vessel, [SeaCondition(40.0, 5, seed=s, duration_s=60.0,
-                                               transient_s=10.0) for s in (2, 3)])
+                                               transient_s=10.0, period="simulation")
+                                  for s in (2, 3)])
     gains = A[:, [cols.index(n) for n in sim.gain_names]]
     res = sim.run(gains)
     np.testing.assert_allclose(A[:, cols.index("val_obj_msi_pct")],

@@ -141,14 +141,19 @@ def _linear_case(case):
 def _mean_square_holds_the_prediction(v, g, conds, dt=0.05):
     """The linear loop's mean square WVA over the records ``conds`` against the sampled
     prediction (``freqdomain.predict``): within 5 % and 4 standard errors of the mean,
-    which must be under 1 %. Returns (the time-domain result, the prediction)."""
+    which must be under 1 %, plus 1e-3 for the sea's own grid. (With the sea periodic on
+    the record, ``SeaCondition.period``, a record's mean square of a linear response is
+    the spectrum's on the record's frequency grid whatever the phases, so its standard
+    error all but vanishes and what is left is that grid's quadrature of the
+    prediction's integral and the transient's remainder: 3e-7 to 4.2e-4 here.) Returns
+    (the time-domain result, the prediction)."""
     res = BatchSimulator(v, conds, dt=dt).run(g[None, :])
     ms = res.metrics["wva_rms_ms2"][0] ** 2
     mean, se = ms.mean(), ms.std(ddof=1) / math.sqrt(len(ms))
     pred = fd.predict(v, conds[0], g, dt=dt)
     rel = mean / pred["wva_mean_square_m2s4"] - 1
     assert se / mean < 0.01
-    assert abs(rel) < 0.05 and abs(rel) < 4 * se / mean
+    assert abs(rel) < 0.05 and abs(rel) < 4 * se / mean + 1e-3
     return res, pred
 
 

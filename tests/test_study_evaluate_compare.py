@@ -139,8 +139,11 @@ def test_evaluate_problem_alone_scores_the_fixed_actuator_ship(capsys):
     assert rec["objectives"]["obj_effort_frac"] == 0.0
     assert rec["metrics"]["tf_angle_rms_rad"] == 0.0 and rec["metrics"]["fl_rate_rms_rad_s"] == 0.0
     assert rec["metrics"]["fl_angle_mean_rad"] == pytest.approx(math.radians(7.5), rel=1e-12)
+    from optiride.sea_settings import SETTINGS
+
     sim = BatchSimulator(default_vessel(), [SeaCondition(speed_kn=40.0, ssn=5, seed=0,
-                                                         duration_s=60.0, transient_s=20.0)])
+                                                         duration_s=60.0, transient_s=20.0)],
+                         dt=SETTINGS["default"].dt_s)       # the command's default step
     by_hand = np.zeros((1, len(GAIN_COLUMNS)))
     by_hand[0, list(GAIN_COLUMNS).index("fl_mean_rad")] = math.radians(7.5)
     res = sim.run(by_hand)

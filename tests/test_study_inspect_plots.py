@@ -37,7 +37,9 @@ def test_inspect_names_files_after_solution_and_condition(run, capsys, tmp_path)
     # the marked gains are the knee itself: evaluated, they give its front objectives
     rec = json.loads(knee.read_text())
     m = re.search(r"evaluated knee: obj_msi_pct ([0-9.e+-]+),", out)
-    assert m and float(m.group(1)) == pytest.approx(rec["objectives"]["obj_msi_pct"], rel=1e-4)
+    # inspect prints 4 significant digits: equal within half a unit of the last one
+    assert m and float(m.group(1)) == pytest.approx(rec["objectives"]["obj_msi_pct"],
+                                                    abs=0.5 * 10.0 ** (len(m.group(1).split(".")[0]) - 4))
     assert "listed solutions" in out and "binding constraint:" in out
     assert re.search(r"T-foil RMS angle [0-9.]+ deg, RMS rate [0-9.]+ deg/s", out)
     before = (plots / "fig22_knee_c1.png").read_bytes()

@@ -303,18 +303,23 @@ def test_brushing_an_axis_leaves_exactly_the_rows_inside(loaded, runs):
                          ".findIndex(d => d.label === 'MSI [%]')")
     msi = A[:, cols.index("obj_msi_pct")]
     v = np.sort(msi)
-    # drag from between the two largest values to between the two smallest (the axis
-    # runs from its largest value at the top to its smallest at the bottom)
+    # drag from the middle of the widest gap between the upper half's values to the
+    # middle of the lower half's widest (the axis runs from its largest value at the top
+    # to its smallest at the bottom): the brush's ends fall clear of every value and of
+    # the axis' ends, wherever the front's values crowd
     box = page.locator("#parcoords .axis-brush").nth(axis).bounding_box()
     x = box["x"] + box["width"] / 2
+    gaps, half = np.diff(v), len(v) // 2
+    top = half + int(np.argmax(gaps[half:]))
+    bottom = int(np.argmax(gaps[:half]))
 
     def y_of(value):
         return box["y"] + (v[-1] - value) / (v[-1] - v[0]) * box["height"]
 
-    page.mouse.move(x, y_of(0.5 * (v[-1] + v[-2])))
+    page.mouse.move(x, y_of(0.5 * (v[top] + v[top + 1])))
     page.mouse.down()
     page.mouse.move(x, y_of(0.5 * (v[-1] + v[0])), steps=6)
-    page.mouse.move(x, y_of(0.5 * (v[0] + v[1])), steps=6)
+    page.mouse.move(x, y_of(0.5 * (v[bottom] + v[bottom + 1])), steps=6)
     page.mouse.up()
     dim = f"document.getElementById('parcoords').data[0].dimensions[{axis}]"
     page.wait_for_function(f"() => {dim}.constraintrange")

@@ -131,8 +131,9 @@ FAST = ["--duration", "60", "--transient", "20", "--seeds", "1", "--n-jobs", "1"
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
     base = tmp_path_factory.mktemp("sampled")
+    # at dt 0.025 s (40 Hz), the rate the cases below sample at and above
     assert main(["run", "--out", str(base / "run"), "--gens", "2", "--pop", "8", "--seed", "3",
-                 "--quiet", *FAST]) == 0
+                 "--quiet", "--dt", "0.025", *FAST]) == 0
     gains = base / "gains.json"
     gains.write_text(json.dumps({"gains": STRONG}))
     return base / "run", gains

@@ -6,13 +6,12 @@ A study file (TOML; every table optional, every value in the unit its name says)
     vessel = "bigfoil.toml"            # optional; relative to this file
 
     [sea]                              # the realisations each condition is scored on
-    seeds = 2
-    wave_seed = 0
-    duration_s = 600.0                 # scored record per realisation [s]
-    transient_s = 100.0                # discarded start [s]
+    seeds = 2                          # (each left out: optiride.sea_settings "default",
+    wave_seed = 0                      #  the values here)
+    duration_s = 300.0                 # scored record per realisation [s]
+    transient_s = 25.0                 # discarded start [s]
     dt_s = 0.05                        # time step [s]
     period = "record"                  # the sea periodic on the record, or "simulation"
-                                       # (each left out: optiride.sea_settings "default")
 
     [objectives]
     sickness = "msi"                   # msi or msdv
@@ -187,6 +186,9 @@ def _from_study(data, path):
                                              "max_rate_limit_frac") if k in values}
     sea = {k: values.pop(k) for k in ("n_seeds", "wave_seed", "duration_s", "transient_s",
                                       "dt_s", "sea_period") if k in values}
+    from optiride.sea_settings import SETTINGS
+
+    sea.setdefault("n_seeds", SETTINGS["default"].n_seeds)    # as the command line's
     from .units import internal_name
 
     converted = {}

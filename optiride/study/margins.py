@@ -132,7 +132,9 @@ def margins_from_response(omega, response):
     the phase error of either sign the loop tolerates), gain_crossover_rad_s,
     phase_crossover_rad_s, delay_margin_s (the smallest over the gain crossovers of the
     lag (arg L + 180 deg) mod 360 deg over the crossover frequency: the pure delay that
-    brings L to -1), ms (the sensitivity peak on the grid) and ms_omega_rad_s. No crossover in the grid: the
+    brings L to -1), ms (the sensitivity peak on the grid, or 1, its limit as omega -> inf
+    for a strictly proper L, where the grid's is below 1: its omega inf) and
+    ms_omega_rad_s. No crossover in the grid: the
     margin is inf (its frequency nan). The grid's ends bound what is seen: the default
     starts at 0.01 rad/s, below the sea's encounter band."""
     import control
@@ -155,12 +157,15 @@ def margins_from_response(omega, response):
     pm, wgc = min(pairs) if pairs else (math.inf, math.nan)
     sens = np.abs(1.0 / (1.0 + resp))
     j = int(np.argmax(sens))
+    # L is strictly proper (servo lag, filtered derivative), so |S| -> 1 as omega -> inf:
+    # a peak on the grid below 1 is the grid's end, and the peak is that limit
+    ms, ms_omega = (float(sens[j]), float(omega[j])) if sens[j] >= 1.0 else (1.0, math.inf)
     return {"gain_margin": gm,
             "gain_margin_db": 20 * math.log10(gm) if math.isfinite(gm) else math.inf,
             "phase_margin_deg": pm, "gain_crossover_rad_s": wgc,
             "phase_crossover_rad_s": wpc,
             "delay_margin_s": min(delays) if delays else math.inf,
-            "ms": float(sens[j]), "ms_omega_rad_s": float(omega[j])}
+            "ms": ms, "ms_omega_rad_s": ms_omega}
 
 
 def controller_margins(layout, speed_ms, gains):
@@ -329,5 +334,6 @@ def sensitivity_peaks(layout, speed_ms, gains, omega=SEARCH_OMEGA):
                 inner = np.eye(len(o)) - m[:, o][:, :, o]
                 loop = loop - np.einsum("fo,fo->f", m[:, i, o],
                                         np.linalg.solve(inner, m[:, o, i][:, :, None])[:, :, 0])
-            out[c, i] = np.max(np.abs(1.0 / (1.0 + loop)))
+            # at least 1, |S|'s limit as omega -> inf (``margins_of``)
+            out[c, i] = max(float(np.max(np.abs(1.0 / (1.0 + loop)))), 1.0)
     return out
