@@ -133,12 +133,20 @@ def time_domain(layout, prepared, gains):
     nc, nk = len(gains), len(prepared)
     # batch b = candidate * n_conditions + condition
     lps = [loops[p.speed][i] for i in range(nc) for p in prepared]
-    A = np.stack([lp.a for lp in lps])
-    Bo = np.stack([lp.b_out for lp in lps])
-    Bm = np.stack([lp.b_mid for lp in lps])
+    # candidates' loops differ in their states (an integrator only with an integral
+    # gain ...): each padded to the largest with states that stay 0 and show nowhere
+    n_max = max(lp.a.shape[0] for lp in lps)
+
+    def pad(x, rows, cols):
+        out = np.zeros((x.shape[0] if rows is None else rows, x.shape[1] if cols is None else cols))
+        out[:x.shape[0], :x.shape[1]] = x
+        return out
+    A = np.stack([pad(lp.a, n_max, n_max) for lp in lps])
+    Bo = np.stack([pad(lp.b_out, n_max, None) for lp in lps])
+    Bm = np.stack([pad(lp.b_mid, n_max, None) for lp in lps])
     rows = [_rows(layout, lp) for lp in lps]
     names = rows[0][2]
-    C = np.stack([r[0] for r in rows])
+    C = np.stack([pad(r[0], None, n_max) for r in rows])
     D = np.stack([r[1] for r in rows])
     # per step: y = C x + D F_out ; x' = A x + Bo F_out + Bm F_mid, all in one
     # (n_out + n, n + 2m) map per batch member, applied as one matmul per step
