@@ -12,9 +12,11 @@ which gives ``L_fd``. The kernel's estimate ``Y`` is corrected,
 beta = 1 by default: unbiased as far as E[L_td] = L_fd. For a mean square that holds
 exactly (the sea's amplitudes are deterministic, sqrt(2 S dw), on its grid, and the
 record's mean square of a random-phase sum is their sum over the grid whatever the
-phases) up to the transient's remainder; for mean |a| (Gaussian, sqrt(2/pi) rms), the
-mean frequency and MSI (non-linear functions of those) up to O(1 / number of
-components). ``optimal_beta`` estimates the variance-minimising beta from the sample:
+phases) up to the transient's remainder; for mean |WVA| too, L_fd being the
+expectation of |sum of cosines| over the uniform phases (exact, not the Gaussian
+sqrt(2/pi) rms, which is 0.3 % low on the default record's grid); the mean frequency
+and MSI are non-linear functions of those, unbiased to second order in their
+scatter. ``optimal_beta`` estimates the variance-minimising beta from the sample:
 that estimate is biased O(1/n).
 
 Statistics (names as the simulator's metrics): ``wva_rms_ms2``, ``wva_mean_abs_ms2``,
@@ -193,8 +195,9 @@ def time_domain(layout, prepared, gains):
 
 
 def _grid_amplitudes(vessel, prepared):
-    """(omega_e [n_f], complex force amplitudes [n_f, m]) of a condition's sea on its own
-    frequency grid: f(t) = Re sum_k F_k exp(j omega_k t), read off one period of the
+    """(bins [n_f] of the rfft, omega_e [n_f] [rad/s], complex force amplitudes [n_f, m],
+    period n [steps]) of a condition's sea on its own frequency grid: f(t) = Re sum_k
+    F_k exp(j omega_k t), t from the period's start, read off one period of the
     un-faded force series by a DFT (the scored record when the sea is periodic on it;
     else the whole simulated time, prepared again without the fade-in)."""
     c, dt = prepared.condition, prepared.dt
@@ -207,49 +210,149 @@ def _grid_amplitudes(vessel, prepared):
     n = len(f)
     amp = np.fft.rfft(f, axis=0) * (2.0 / n)
     w = 2 * math.pi * np.fft.rfftfreq(n, dt)
-    keep = np.abs(amp).max(axis=1) > 0
+    size = np.abs(amp).max(axis=1)
+    keep = size > 1e-9 * size.max()       # the components (the rest is round-off)
     keep[0] = False
     if n % 2 == 0:
         keep[-1] = False
-    return w[keep], amp[keep]
+    bins = np.flatnonzero(keep)
+    return bins, w[bins], amp[bins], n
 
 
-def frequency_domain(layout, prepared, gains, vessel):
+def _responses(layout, lp, w, dt):
+    """(h [n_f, n_rows, m] complex response of each output row to a unit force
+    amplitude, lam = exp(j w dt), row names) of the sampled loop ``lp`` at ``w``
+    [rad/s] (the force at t_k + dt/2 the same wave half a step on)."""
+    c, d, names = _rows(layout, lp)
+    lam = np.exp(1j * w * dt)
+    half = np.exp(1j * w * dt / 2)[:, None, None]
+    b = lp.b_out + lp.b_mid * half
+    nn = lp.a.shape[0]
+    x = np.linalg.solve(lam[:, None, None] * np.eye(nn) - lp.a, b)   # [f, n, m]
+    return np.einsum("on,fnm->fom", c, x) + d, lam, names
+
+
+def _setup(layout, prepared, gains, vessel):
+    gains = np.atleast_2d(np.asarray(gains, dtype=float))
+    dt = prepared[0].dt
+    loops = _loops(layout, [p.speed for p in prepared], gains, dt)
+    grids = [_grid_amplitudes(vessel, p) for p in prepared]
+    return gains, dt, loops, grids
+
+
+def mean_abs_of_random_phase_sum(r, n_u=4001):
+    """E|X| [unit of r] of X = sum_k r_k cos(phi_k), the phases independent and uniform
+    (the sea's synthesis with deterministic amplitudes): (2/pi) int_0^inf (1 - prod_k
+    J0(r_k u)) / u^2 du, the characteristic function of X being prod_k J0(r_k u). For
+    many comparable components it tends to the Gaussian sqrt(2/pi) sigma,
+    sigma^2 = sum r_k^2 / 2; for few it is larger (the sum is platykurtic: excess
+    kurtosis -1.5 sum r^4 / (sum r^2)^2).
+
+    Parameters
+    ----------
+    r : array_like (n_components,)
+        The components' amplitudes (>= 0).
+    n_u : int
+        Points of the integral over u in [0, 12 / sigma] (the product is below 1e-31
+        of its start there for a Gaussian; the tail adds 1 / u_max).
+
+    Returns
+    -------
+    float
+    """
+    from scipy.special import j0
+
+    r = np.abs(np.asarray(r, dtype=float))
+    sigma = math.sqrt(0.5 * np.sum(r * r))
+    if sigma == 0.0:
+        return 0.0
+    u_max = 12.0 / sigma
+    u = np.linspace(0.0, u_max, int(n_u))[1:]
+    logp = np.zeros_like(u)
+    sign = np.ones_like(u)
+    r = r[r > 1e-6 * sigma]
+    for i in range(0, len(r), 256):        # [components, u] in blocks
+        v = j0(np.outer(r[i:i + 256], u))
+        sign *= np.prod(np.sign(v), axis=0)
+        logp += np.sum(np.log(np.maximum(np.abs(v), 1e-300)), axis=0)
+    f = (1.0 - sign * np.exp(logp)) / (u * u)
+    f0 = 0.5 * sigma * sigma      # (1 - phi(u)) / u^2 -> sum r^2 / 4 as u -> 0
+    integral = np.trapezoid(np.concatenate([[f0], f]), np.concatenate([[0.0], u]))
+    return float(2.0 / math.pi * (integral + 1.0 / u_max))
+
+
+def frequency_domain(layout, prepared, gains, vessel, mean_abs="exact"):
     """L_fd: the linear loop's statistics from its frequency response on each condition's
-    own frequency grid (mean squares the sum of |response x amplitude|^2 / 2; mean |WVA|
-    sqrt(2/pi) rms, Gaussian). Parameters as :func:`time_domain`, and ``vessel`` (to
-    prepare a legacy sea's whole period without its fade-in).
+    own frequency grid (mean squares the sum of |response x amplitude|^2 / 2; mean
+    |WVA| the expectation over the sea's phases, :func:`mean_abs_of_random_phase_sum`,
+    or with ``mean_abs="gaussian"`` sqrt(2/pi) rms, biased by O(1 / the components)).
+    Parameters as :func:`time_domain`, and ``vessel`` (to prepare a legacy sea's whole
+    period without its fade-in). The loop's response is computed once per candidate
+    and grid and reused over the seas on that grid.
 
     Returns
     -------
     LinearStatistics
         (n_candidates, n_conditions) per statistic.
     """
-    gains = np.atleast_2d(np.asarray(gains, dtype=float))
-    dt = prepared[0].dt
-    loops = _loops(layout, [p.speed for p in prepared], gains, dt)
-    grids = [_grid_amplitudes(vessel, p) for p in prepared]
+    if mean_abs not in ("exact", "gaussian"):
+        raise ValueError(f"frequency_domain: mean_abs {mean_abs!r}: choose exact or gaussian")
+    gains, dt, loops, grids = _setup(layout, prepared, gains, vessel)
     nc, nk = len(gains), len(prepared)
     ms, rate, names = {}, {}, None
+    mabs = np.zeros((nc, nk))
+    cache = {}
     for ic in range(nc):
         for ik, p in enumerate(prepared):
-            lp = loops[p.speed][ic]
-            c, d, names = _rows(layout, lp)
-            w, amp = grids[ik]
-            lam = np.exp(1j * w * dt)
-            half = np.exp(1j * w * dt / 2)[:, None, None]
-            b = lp.b_out + lp.b_mid * half
-            nn = lp.a.shape[0]
-            x = np.linalg.solve(lam[:, None, None] * np.eye(nn) - lp.a, b)   # [f, n, m]
-            xa = np.einsum("fnm,fm->fn", x, amp)
-            y = xa @ c.T + amp @ d.T                                          # [f, out]
+            bins, w, amp, n = grids[ik]
+            key = (ic, p.speed, n, bins.tobytes())
+            if key not in cache:
+                cache[key] = _responses(layout, loops[p.speed][ic], w, dt)
+            h, lam, names = cache[key]
+            y = np.einsum("fom,fm->fo", h, amp)
             p2 = 0.5 * np.abs(y) ** 2
             for j, nm in enumerate(names):
                 ms.setdefault(nm, np.zeros((nc, nk)))[ic, ik] = p2[:, j].sum()
             for t in _angle_tags(names):
                 ya = y[:, names.index(f"{t}_angle_rad")] * (lam - 1.0)
                 rate.setdefault(t, np.zeros((nc, nk)))[ic, ik] = 0.5 * np.sum(np.abs(ya) ** 2)
-    mean_abs = math.sqrt(2.0 / math.pi) * np.sqrt(ms["wva_ms2"]) if "wva_ms2" in ms else None
+            if "wva_ms2" in names:
+                r = np.abs(y[:, names.index("wva_ms2")])
+                mabs[ic, ik] = (mean_abs_of_random_phase_sum(r) if mean_abs == "exact"
+                                else math.sqrt(2.0 / math.pi) * math.sqrt(0.5 * np.sum(r * r)))
+    return LinearStatistics(_statistics(ms, mabs, names, rate, dt))
+
+
+def steady_state_time_domain(layout, prepared, gains, vessel):
+    """L_td without stepping: the linear loop's steady-state record, synthesised from its
+    response on the sea's grid by an inverse FFT (the sea is periodic on that grid, so
+    the steady state is exact), with the record's statistics taken from it. It leaves
+    out only the transient's remainder in the record (the start from rest and the
+    fade-in, decayed by the end of the transient: a mean square's difference from
+    :func:`time_domain` is measured at 2e-6 relative), at the cost of a few FFTs per
+    candidate and sea instead of a step-by-step run. Parameters and returns as
+    :func:`frequency_domain`."""
+    gains, dt, loops, grids = _setup(layout, prepared, gains, vessel)
+    nc, nk = len(gains), len(prepared)
+    ms, rate, mean_abs, names = {}, {}, np.zeros((nc, nk)), None
+    for ic in range(nc):
+        for ik, p in enumerate(prepared):
+            bins, w, amp, n = grids[ik]
+            h, _, names = _responses(layout, loops[p.speed][ic], w, dt)
+            y = np.einsum("fom,fm->fo", h, amp)
+            spec = np.zeros((n // 2 + 1, y.shape[1]), dtype=complex)
+            spec[bins] = y * (n / 2.0)
+            series = np.fft.irfft(spec, n=n, axis=0)        # one period, from its start
+            start = 0 if n == p.n_record else p.n_transient  # the record within it
+            rec = series[start:start + p.n_record]
+            for j, nm in enumerate(names):
+                ms.setdefault(nm, np.zeros((nc, nk)))[ic, ik] = np.mean(rec[:, j] ** 2)
+            if "wva_ms2" in names:
+                mean_abs[ic, ik] = np.mean(np.abs(rec[:, names.index("wva_ms2")]))
+            for t in _angle_tags(names):
+                a = series[:, names.index(f"{t}_angle_rad")]
+                step = (np.roll(a, -1) - a)[start:start + p.n_record]   # k -> k+1
+                rate.setdefault(t, np.zeros((nc, nk)))[ic, ik] = np.mean(step ** 2)
     return LinearStatistics(_statistics(ms, mean_abs, names, rate, dt))
 
 
@@ -284,7 +387,7 @@ class ControlVariate:
         return tuple(sorted(self.y_cv))
 
 
-def control_variate(simulator, gains, result=None):
+def control_variate(simulator, gains, result=None, method="step"):
     """The control variate of a batch simulator's candidates on its own conditions.
 
     Parameters
@@ -296,6 +399,10 @@ def control_variate(simulator, gains, result=None):
     result : optiride.simulate.BatchResult, optional
         The kernel's full-metric result for ``gains`` on ``simulator`` (default:
         simulated here).
+    method : {"step", "fft"}
+        L_td by stepping the loop's difference equations over the transient and the
+        record (:func:`time_domain`) or from its steady state on the sea's grid
+        (:func:`steady_state_time_domain`, without the transient's remainder).
 
     Returns
     -------
@@ -306,7 +413,12 @@ def control_variate(simulator, gains, result=None):
     if result is None:
         result = simulator.run(gains)
     layout, prepared = simulator.layout, simulator.prepared
-    td = time_domain(layout, prepared, gains)
+    if method == "step":
+        td = time_domain(layout, prepared, gains)
+    elif method == "fft":
+        td = steady_state_time_domain(layout, prepared, gains, simulator.vessel)
+    else:
+        raise ValueError(f"control_variate: method {method!r}: choose step or fft")
     fd = frequency_domain(layout, prepared, gains, simulator.vessel)
     y, lt, lf, cv = {}, {}, {}, {}
     for nm in td.values:

@@ -64,9 +64,11 @@ def test_the_corrected_mean_equals_the_plain_mean_within_their_errors(linear_cas
     """(a) Unbiased: over n = 32 seeds the mean of Y_cv equals the plain estimator's
     within 3 standard errors of their difference (whose SE is that of L_td - L_fd)
     and 1e-5 relative (the transient's remainder in a mean square).
-    Measured: MSI 32.32 +- 0.11 (plain) and 32.2157 +- 0.00005 (Y_cv), 0.95 SE apart;
-    mean |WVA| 1.1472 +- 0.0033 and 1.14410 +- 0.0000015 m/s^2, 0.95 SE: the offset
-    is the plain estimator's own scatter. A mean square's correction is under 2e-6
+    Measured: MSI 32.32 +- 0.11 (plain) and 32.2692 +- 0.00005 (Y_cv), 0.45 SE apart;
+    mean |WVA| 1.1472 +- 0.0033 and 1.14567 +- 0.0000015 m/s^2, 0.47 SE: the offset
+    is the plain estimator's own scatter. (With the Gaussian sqrt(2/pi) rms for L_fd's
+    mean |WVA|, 0.14 % lower, the offsets were 0.95 SE on these seeds, and of the same
+    sign on every member of the paper front in bench/bench_control_variate.py.) A mean square's correction is under 2e-6
     relative (the next tests), so there Y_cv = Y."""
     _, c = linear_case
     y, ycv = c.y[name][0], c.y_cv[name][0]
@@ -128,3 +130,34 @@ def test_a_nonlinear_front_member_is_corrected_without_bias(settings):
     for name in c.names:
         d = (c.l_td[name] - c.l_fd[name])[0]
         assert abs(d.mean()) <= 3 * _se(d) + 1e-9 * abs(c.l_fd[name][0, 0]), name
+
+
+def test_the_mean_abs_expectation_is_that_of_a_random_phase_sum():
+    """L_fd's mean |WVA| is E|sum_k r_k cos(phi_k)| over uniform phases: a single
+    cosine gives 2/pi (analytic; the integral's truncation costs 2e-4 there, the worst
+    case: J0 decays slowly; the Gaussian value is 11 % lower); eight unequal
+    components against a Monte Carlo mean over 400 000 phase draws, within 4 of its
+    standard errors (the Gaussian value lies 1.5 %, ~15 of them, below); and the default
+    sea's WVA amplitudes (563 components) within 4 standard errors of 20 000 draws."""
+    assert cvm.mean_abs_of_random_phase_sum([1.0]) == pytest.approx(2 / np.pi, rel=3e-4)
+    rng = np.random.default_rng(1)
+
+    def monte_carlo(r, n_draws, chunk=20000):
+        d = np.concatenate([np.abs(np.cos(rng.uniform(0, 2 * np.pi, (chunk, len(r)))) @ r)
+                            for _ in range(n_draws // chunk)])
+        return d.mean(), d.std(ddof=1) / np.sqrt(len(d))
+
+    r8 = np.array([1.0, 0.8, 0.7, 0.5, 0.5, 0.4, 0.3, 0.2])
+    mc, se = monte_carlo(r8, 400000)
+    exact = cvm.mean_abs_of_random_phase_sum(r8)
+    gauss = np.sqrt(2 / np.pi) * np.sqrt(0.5 * np.sum(r8 * r8))
+    assert abs(exact - mc) < 4 * se and exact - gauss > 4 * se
+    conds = [SeaCondition(40.0, 5, seed=0, transient_s=25.0, duration_s=300.0)]
+    sim = BatchSimulator(_linear_vessel(), conds, dt=0.05)
+    layout, p = sim.layout, sim.prepared[0]
+    bins, w, amp, n = cvm._grid_amplitudes(sim.vessel, p)
+    lp = cvm._loops(layout, [p.speed], MODERATE_PID, p.dt)[p.speed][0]
+    h, _, names = cvm._responses(layout, lp, w, p.dt)
+    r = np.abs(np.einsum("fom,fm->fo", h, amp)[:, names.index("wva_ms2")])
+    mc, se = monte_carlo(r, 20000, chunk=2000)
+    assert abs(cvm.mean_abs_of_random_phase_sum(r) - mc) < 4 * se
