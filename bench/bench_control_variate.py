@@ -79,17 +79,29 @@ def measure(setting_name, members, n_seeds, log):
     t = time.perf_counter()
     fq = cvm.frequency_domain(layout, sim.prepared, gains, sim.vessel)
     t_fd = time.perf_counter() - t
+    t = time.perf_counter()
+    ss = cvm.steady_state_time_domain(layout, sim.prepared, gains, sim.vessel)
+    t_ss = time.perf_counter() - t
+    t = time.perf_counter()
+    cvm.frequency_domain(layout, sim.prepared, gains, sim.vessel, mean_abs="gaussian")
+    t_fd_gauss = time.perf_counter() - t
     n_steps = sim.prepared[0].n_steps
     log(f"{setting_name}: kernel {t_kernel:.3f} s (search {t_search:.3f} s), "
-        f"L_td {t_td:.3f} s, L_fd {t_fd:.3f} s for {len(gains)} x {n_seeds} x {n_steps} steps")
+        f"L_td {t_td:.3f} s (steady state by FFT {t_ss:.3f} s), L_fd {t_fd:.3f} s "
+        f"(Gaussian mean |WVA| {t_fd_gauss:.3f} s) for {len(gains)} x {n_seeds} x {n_steps} steps")
     out = {"setting": setting_name, "dt_s": s.dt_s, "transient_s": s.transient_s,
            "duration_s": s.duration_s, "sea_period": s.sea_period, "n_seeds": n_seeds,
            "n_candidates": len(gains), "n_steps": n_steps,
            "candidate_steps": len(gains) * n_seeds * n_steps,
            "seconds": {"kernel_full": t_kernel, "kernel_search": t_search,
-                       "l_td": t_td, "l_fd": t_fd},
+                       "l_td": t_td, "l_td_steady_state_fft": t_ss, "l_fd": t_fd,
+                       "l_fd_gaussian_mean_abs": t_fd_gauss},
            "cost_l_td_over_kernel_full": t_td / t_kernel,
            "cost_l_td_plus_l_fd_over_kernel_search": (t_td + t_fd) / t_search,
+           "cost_fft_l_td_plus_l_fd_over_kernel_search": (t_ss + t_fd) / t_search,
+           "steady_state_l_td_max_relative_difference": {
+               k: float(np.max(np.abs(ss[k] - td[k]) / np.maximum(np.abs(td[k]), 1e-300)))
+               for k in td.values if k in ss.values},
            "members": []}
     for i, r in enumerate(members):
         pred = fd.predict(p.vessel, p.conditions[0], gains[i], dt=s.dt_s)

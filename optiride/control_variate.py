@@ -301,7 +301,7 @@ def frequency_domain(layout, prepared, gains, vessel, mean_abs="exact"):
     nc, nk = len(gains), len(prepared)
     ms, rate, names = {}, {}, None
     mabs = np.zeros((nc, nk))
-    cache = {}
+    cache, exact = {}, {}
     for ic in range(nc):
         for ik, p in enumerate(prepared):
             bins, w, amp, n = grids[ik]
@@ -318,8 +318,15 @@ def frequency_domain(layout, prepared, gains, vessel, mean_abs="exact"):
                 rate.setdefault(t, np.zeros((nc, nk)))[ic, ik] = 0.5 * np.sum(np.abs(ya) ** 2)
             if "wva_ms2" in names:
                 r = np.abs(y[:, names.index("wva_ms2")])
-                mabs[ic, ik] = (mean_abs_of_random_phase_sum(r) if mean_abs == "exact"
-                                else math.sqrt(2.0 / math.pi) * math.sqrt(0.5 * np.sum(r * r)))
+                if mean_abs == "gaussian":
+                    mabs[ic, ik] = math.sqrt(2.0 / math.pi) * math.sqrt(0.5 * np.sum(r * r))
+                    continue
+                # the amplitudes are the same on every sea of one grid (only the phases
+                # differ): the expectation is computed once per candidate and grid
+                seen = exact.get(key)
+                if seen is None or np.max(np.abs(r - seen[0])) > 1e-9 * r.max():
+                    seen = exact[key] = (r, mean_abs_of_random_phase_sum(r))
+                mabs[ic, ik] = seen[1]
     return LinearStatistics(_statistics(ms, mabs, names, rate, dt))
 
 
@@ -335,10 +342,14 @@ def steady_state_time_domain(layout, prepared, gains, vessel):
     gains, dt, loops, grids = _setup(layout, prepared, gains, vessel)
     nc, nk = len(gains), len(prepared)
     ms, rate, mean_abs, names = {}, {}, np.zeros((nc, nk)), None
+    cache = {}
     for ic in range(nc):
         for ik, p in enumerate(prepared):
             bins, w, amp, n = grids[ik]
-            h, _, names = _responses(layout, loops[p.speed][ic], w, dt)
+            key = (ic, p.speed, n, bins.tobytes())
+            if key not in cache:
+                cache[key] = _responses(layout, loops[p.speed][ic], w, dt)
+            h, _, names = cache[key]
             y = np.einsum("fom,fm->fo", h, amp)
             spec = np.zeros((n // 2 + 1, y.shape[1]), dtype=complex)
             spec[bins] = y * (n / 2.0)
