@@ -14,9 +14,12 @@ exactly (the sea's amplitudes are deterministic, sqrt(2 S dw), on its grid, and 
 record's mean square of a random-phase sum is their sum over the grid whatever the
 phases) up to the transient's remainder; for mean |WVA| too, L_fd being the
 expectation of |sum of cosines| over the uniform phases (exact, not the Gaussian
-sqrt(2/pi) rms, which is 0.3 % low on the default record's grid); the mean frequency
-and MSI are non-linear functions of those, unbiased to second order in their
-scatter. ``optimal_beta`` estimates the variance-minimising beta from the sample:
+sqrt(2/pi) rms, which is 0.14 % low on the default record's grid); the mean frequency
+and MSI are non-linear functions of those, biased only at second order in their
+scatter. The amplitudes are read off each sea's force series per frequency bin: in
+following seas, where up to three wave components share a bin, a bin's amplitude is
+that sea's own, L_fd the expectation given it (still unbiased, correcting less; not
+measured). ``optimal_beta`` estimates the variance-minimising beta from the sample:
 that estimate is biased O(1/n).
 
 Statistics (names as the simulator's metrics): ``wva_rms_ms2``, ``wva_mean_abs_ms2``,
@@ -335,9 +338,10 @@ def steady_state_time_domain(layout, prepared, gains, vessel):
     response on the sea's grid by an inverse FFT (the sea is periodic on that grid, so
     the steady state is exact), with the record's statistics taken from it. It leaves
     out only the transient's remainder in the record (the start from rest and the
-    fade-in, decayed by the end of the transient: a mean square's difference from
-    :func:`time_domain` is measured at 2e-6 relative), at the cost of a few FFTs per
-    candidate and sea instead of a step-by-step run. Parameters and returns as
+    fade-in, decayed by the end of the transient: its statistics differ from
+    :func:`time_domain`'s by at most 3e-5 relative after the default settings' 25 s of
+    transient, 1e-12 after the legacy 100 s, bench/bench_control_variate.py), at the
+    cost of a few FFTs per candidate and sea instead of a step-by-step run. Parameters and returns as
     :func:`frequency_domain`."""
     gains, dt, loops, grids = _setup(layout, prepared, gains, vessel)
     nc, nk = len(gains), len(prepared)
