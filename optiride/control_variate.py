@@ -372,13 +372,41 @@ def steady_state_time_domain(layout, prepared, gains, vessel):
 
 
 def corrected(y, l_td, l_fd, beta=1.0):
-    """Y_cv = Y - beta (L_td - L_fd), elementwise (any matching shapes)."""
+    """The control-variate estimate.
+
+    Parameters
+    ----------
+    y, l_td, l_fd : array_like
+        The kernel's statistic, the linear loop's in the time domain and its
+        expectation (any matching shapes, one unit).
+    beta : float or array_like
+        The correction's weight (1: unbiased).
+
+    Returns
+    -------
+    numpy.ndarray
+        Y_cv = Y - beta (L_td - L_fd), elementwise.
+    """
     return np.asarray(y, dtype=float) - beta * (np.asarray(l_td) - np.asarray(l_fd))
 
 
 def optimal_beta(y, l_td, axis=-1):
-    """The variance-minimising beta = cov(Y, L_td) / var(L_td) estimated over ``axis``
-    (the realisations). Used in place of 1 it makes Y_cv biased by O(1/n)."""
+    """The variance-minimising weight estimated from the sample.
+
+    Parameters
+    ----------
+    y, l_td : array_like
+        The kernel's statistic and the linear loop's time-domain one, realisations
+        along ``axis``.
+    axis : int
+        The realisations' axis.
+
+    Returns
+    -------
+    numpy.ndarray
+        beta = cov(Y, L_td) / var(L_td); used in place of 1 it makes Y_cv biased by
+        O(1/n) (n the realisations).
+    """
     y = np.asarray(y, dtype=float)
     x = np.asarray(l_td, dtype=float)
     yc = y - y.mean(axis=axis, keepdims=True)
