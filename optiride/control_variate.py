@@ -243,7 +243,7 @@ def _setup(layout, prepared, gains, vessel):
     return gains, dt, loops, grids
 
 
-def mean_abs_of_random_phase_sum(r, n_u=4001):
+def mean_abs_of_random_phase_sum(r, n_u=1001):
     """E|X| [unit of r] of X = sum_k r_k cos(phi_k), the phases independent and uniform
     (the sea's synthesis with deterministic amplitudes): (2/pi) int_0^inf (1 - prod_k
     J0(r_k u)) / u^2 du, the characteristic function of X being prod_k J0(r_k u). For
@@ -256,7 +256,8 @@ def mean_abs_of_random_phase_sum(r, n_u=4001):
     r : array_like (n_components,)
         The components' amplitudes (>= 0).
     n_u : int
-        Points of the integral over u in [0, 12 / sigma] (the product is below 1e-31
+        Points of the integral over u in [0, 12 / sigma] (1001: within 1e-8 of 16 001
+        on 560 and on 8 components; the product is below 1e-31
         of its start there for a Gaussian; the tail adds 1 / u_max).
 
     Returns
