@@ -68,8 +68,8 @@ def test_the_corrected_mean_equals_the_plain_mean_within_their_errors(linear_cas
     mean |WVA| 1.1472 +- 0.0033 and 1.14567 +- 0.0000015 m/s^2, 0.47 SE: the offset
     is the plain estimator's own scatter. (With the Gaussian sqrt(2/pi) rms for L_fd's
     mean |WVA|, 0.14 % lower, the offsets were 0.95 SE on these seeds, and of the same
-    sign on every member of the paper front in bench/bench_control_variate.py.) A mean square's correction is under 2e-6
-    relative (the next tests), so there Y_cv = Y."""
+    sign on every member of the paper front in bench/bench_control_variate.py.) A mean
+    square's correction is under 2e-6 relative (the next tests), so there Y_cv = Y."""
     _, c = linear_case
     y, ycv = c.y[name][0], c.y_cv[name][0]
     diff = y - ycv                      # = L_td - L_fd
@@ -79,8 +79,8 @@ def test_the_corrected_mean_equals_the_plain_mean_within_their_errors(linear_cas
 
 
 def test_the_linear_time_domain_is_the_kernels_own_value(linear_case):
-    """(b) With no limit reached the kernel is the linear loop (up to eq. 17's arctan,
-    linearised in the loop): L_td equals Y within 0.05 % on every statistic of every
+    """(b) With no limit reached the kernel is the linear loop (which linearises
+    eq. 17's incidence): L_td equals Y within 0.05 % on every statistic of every
     sea, 0.1 % for the T-foil's incidence and lift (measured at most 2.6e-4 and
     4.9e-4), so Y_cv's spread is far below Y's where Y has one: the standard
     deviation over the seeds of MSI and of mean |WVA| falls 2100-fold (measured)."""
