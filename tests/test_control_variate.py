@@ -15,8 +15,6 @@ from optiride import BatchSimulator, SeaCondition, default_vessel
 from optiride import control_variate as cvm
 from optiride.objectives import standard_error
 
-pytestmark = pytest.mark.slow   # a kernel run of 32 or 2 x 12 seas per test group
-
 ROOT = Path(__file__).resolve().parents[1]
 #: small PID gains on both actuators (tests/test_freqdomain.py's "moderate PID")
 MODERATE_PID = np.array([[0.05, 0.05, 0.005, 0.05, 0.05, 0.005, 0.0]])
@@ -50,6 +48,7 @@ def linear_case():
     return res, cvm.control_variate(sim, MODERATE_PID, res)
 
 
+@pytest.mark.slow   # the fixture: a kernel run of 32 seas
 def test_the_linear_case_reaches_no_limit(linear_case):
     res, _ = linear_case
     fracs = [k for k in res.metrics if "_frac_" in k]
@@ -58,6 +57,7 @@ def test_the_linear_case_reaches_no_limit(linear_case):
         assert np.all(res.metrics[k] == 0.0), k
 
 
+@pytest.mark.slow   # the fixture: a kernel run of 32 seas
 @pytest.mark.parametrize("name", ["msi_pct", "wva_mean_abs_ms2", "wva_rms_ms2",
                                   "tf_angle_rms_rad", "tf_rate_rms_rad_s", "fl_lift_rms_kn"])
 def test_the_corrected_mean_equals_the_plain_mean_within_their_errors(linear_case, name):
@@ -78,6 +78,7 @@ def test_the_corrected_mean_equals_the_plain_mean_within_their_errors(linear_cas
     assert abs(y.mean() - ycv.mean()) <= 3 * se_d + 1e-5 * abs(y.mean())
 
 
+@pytest.mark.slow   # the fixture: a kernel run of 32 seas
 def test_the_linear_time_domain_is_the_kernels_own_value(linear_case):
     """(b) With no limit reached the kernel is the linear loop (which linearises
     eq. 17's incidence): L_td equals Y within 0.05 % on every statistic of every
@@ -92,6 +93,7 @@ def test_the_linear_time_domain_is_the_kernels_own_value(linear_case):
         assert c.y_cv[name].std() < 0.01 * c.y[name].std(), name
 
 
+@pytest.mark.slow   # the fixture: a kernel run of 32 seas
 def test_a_mean_square_on_the_records_grid_is_exact(linear_case):
     """With the sea periodic on the record its amplitudes are deterministic on the
     record's grid, so a linear output's mean square over the record is the sum over
@@ -111,6 +113,7 @@ def _front_member(i=10):
     return problems, rows[i]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("settings", ["default", "legacy"])
 def test_a_nonlinear_front_member_is_corrected_without_bias(settings):
     """(c) A member of the paper front (limits and a mean flap deflection: the kernel
@@ -132,26 +135,32 @@ def test_a_nonlinear_front_member_is_corrected_without_bias(settings):
         assert abs(d.mean()) <= 3 * _se(d) + 1e-9 * abs(c.l_fd[name][0, 0]), name
 
 
+def _monte_carlo_mean_abs(r, n_draws, chunk, seed=1):
+    """Mean and standard error of |sum_k r_k cos(phi_k)| over uniform random phases."""
+    rng = np.random.default_rng(seed)
+    d = np.concatenate([np.abs(np.cos(rng.uniform(0, 2 * np.pi, (chunk, len(r)))) @ r)
+                        for _ in range(n_draws // chunk)])
+    return d.mean(), d.std(ddof=1) / np.sqrt(len(d))
+
+
 def test_the_mean_abs_expectation_is_that_of_a_random_phase_sum():
     """L_fd's mean |WVA| is E|sum_k r_k cos(phi_k)| over uniform phases: a single
     cosine gives 2/pi (analytic; the integral's truncation costs 2e-4 there, the worst
     case: J0 decays slowly; the Gaussian value is 11 % lower); eight unequal
     components against a Monte Carlo mean over 400 000 phase draws, within 4 of its
-    standard errors (the Gaussian value lies 1.5 %, ~15 of them, below); and the default
-    sea's WVA amplitudes (563 components) within 4 standard errors of 20 000 draws."""
+    standard errors (the Gaussian value lies 1.5 %, ~15 of them, below)."""
     assert cvm.mean_abs_of_random_phase_sum([1.0]) == pytest.approx(2 / np.pi, rel=3e-4)
-    rng = np.random.default_rng(1)
-
-    def monte_carlo(r, n_draws, chunk=20000):
-        d = np.concatenate([np.abs(np.cos(rng.uniform(0, 2 * np.pi, (chunk, len(r)))) @ r)
-                            for _ in range(n_draws // chunk)])
-        return d.mean(), d.std(ddof=1) / np.sqrt(len(d))
-
     r8 = np.array([1.0, 0.8, 0.7, 0.5, 0.5, 0.4, 0.3, 0.2])
-    mc, se = monte_carlo(r8, 400000)
+    mc, se = _monte_carlo_mean_abs(r8, 400000, 20000)
     exact = cvm.mean_abs_of_random_phase_sum(r8)
     gauss = np.sqrt(2 / np.pi) * np.sqrt(0.5 * np.sum(r8 * r8))
     assert abs(exact - mc) < 4 * se and exact - gauss > 4 * se
+
+
+@pytest.mark.slow
+def test_the_mean_abs_expectation_on_the_default_sea():
+    """The default sea's WVA amplitudes under the moderate PID (563 components): the
+    expectation within 4 standard errors of a Monte Carlo mean over 20 000 draws."""
     conds = [SeaCondition(40.0, 5, seed=0, transient_s=25.0, duration_s=300.0)]
     sim = BatchSimulator(_linear_vessel(), conds, dt=0.05)
     layout, p = sim.layout, sim.prepared[0]
@@ -159,5 +168,5 @@ def test_the_mean_abs_expectation_is_that_of_a_random_phase_sum():
     lp = cvm._loops(layout, [p.speed], MODERATE_PID, p.dt)[p.speed][0]
     h, _, names = cvm._responses(layout, lp, w, p.dt)
     r = np.abs(np.einsum("fom,fm->fo", h, amp)[:, names.index("wva_ms2")])
-    mc, se = monte_carlo(r, 20000, chunk=2000)
+    mc, se = _monte_carlo_mean_abs(r, 20000, 2000)
     assert abs(cvm.mean_abs_of_random_phase_sum(r) - mc) < 4 * se
