@@ -135,10 +135,11 @@ def test_two_simulators_on_one_backend_do_not_mix(backend, ferry, sim):
 
 def test_worker_killed_mid_generation_is_recomputed(ferry):
     """SIGKILL one of two worker processes while it is computing chunks of a
-    generation (4096 candidates x 2 seas x 300 s, four chunks of 1024 candidates, about
-    0.25 s each on one core of the AMD EPYC machine: long enough that the victim is
-    caught in the middle of its chunks, as with the 8192 x 600 s generation this test
-    ran before, at a quarter of the work).
+    generation (4096 candidates x 2 seas x 300 s, four chunks of 1024 candidates: 1.2e7
+    candidate-steps each, about 0.25 s on one core at the kernel's ~5e7 candidate-steps/s
+    per core, docs/performance.md; long enough that the victim is caught in the middle of
+    its chunks, as with the 8192 x 600 s generation this test ran before, at a quarter of
+    the work).
 
     What happens (pinned here): dask notices the lost worker and computes the chunks
     it was running again (from a surviving replica of the scattered seas, or, if the
