@@ -235,6 +235,26 @@ def _responses(layout, lp, w, dt):
     return np.einsum("on,fnm->fom", c, x) + d, lam, names
 
 
+def _each_response(layout, prepared, gains, vessel):
+    """(gains, dt, an iterator over every candidate ic and sea ik of (ic, ik, the
+    prepared sea, its grid's key, the grid's bins and period n [steps], the step's
+    lambda, the output names, the loop's complex response y [n_freq, n_outputs] to the
+    sea's amplitudes)) (the responses computed once per candidate and grid)."""
+    gains, dt, loops, grids = _setup(layout, prepared, gains, vessel)
+
+    def each():
+        cache = {}
+        for ic in range(len(gains)):
+            for ik, p in enumerate(prepared):
+                bins, w, amp, n = grids[ik]
+                key = (ic, p.speed, n, bins.tobytes())
+                if key not in cache:
+                    cache[key] = _responses(layout, loops[p.speed][ic], w, dt)
+                h, lam, names = cache[key]
+                yield ic, ik, p, key, bins, n, lam, names, np.einsum("fom,fm->fo", h, amp)
+    return gains, dt, each()
+
+
 def _setup(layout, prepared, gains, vessel):
     gains = np.atleast_2d(np.asarray(gains, dtype=float))
     dt = prepared[0].dt
@@ -301,36 +321,29 @@ def frequency_domain(layout, prepared, gains, vessel, mean_abs="exact"):
     """
     if mean_abs not in ("exact", "gaussian"):
         raise ValueError(f"frequency_domain: mean_abs {mean_abs!r}: choose exact or gaussian")
-    gains, dt, loops, grids = _setup(layout, prepared, gains, vessel)
+    gains, dt, responses = _each_response(layout, prepared, gains, vessel)
     nc, nk = len(gains), len(prepared)
     ms, rate, names = {}, {}, None
     mabs = np.zeros((nc, nk))
-    cache, exact = {}, {}
-    for ic in range(nc):
-        for ik, p in enumerate(prepared):
-            bins, w, amp, n = grids[ik]
-            key = (ic, p.speed, n, bins.tobytes())
-            if key not in cache:
-                cache[key] = _responses(layout, loops[p.speed][ic], w, dt)
-            h, lam, names = cache[key]
-            y = np.einsum("fom,fm->fo", h, amp)
-            p2 = 0.5 * np.abs(y) ** 2
-            for j, nm in enumerate(names):
-                ms.setdefault(nm, np.zeros((nc, nk)))[ic, ik] = p2[:, j].sum()
-            for t in _angle_tags(names):
-                ya = y[:, names.index(f"{t}_angle_rad")] * (lam - 1.0)
-                rate.setdefault(t, np.zeros((nc, nk)))[ic, ik] = 0.5 * np.sum(np.abs(ya) ** 2)
-            if "wva_ms2" in names:
-                r = np.abs(y[:, names.index("wva_ms2")])
-                if mean_abs == "gaussian":
-                    mabs[ic, ik] = math.sqrt(2.0 / math.pi) * math.sqrt(0.5 * np.sum(r * r))
-                    continue
-                # the amplitudes are the same on every sea of one grid (only the phases
-                # differ): the expectation is computed once per candidate and grid
-                seen = exact.get(key)
-                if seen is None or np.max(np.abs(r - seen[0])) > 1e-9 * r.max():
-                    seen = exact[key] = (r, mean_abs_of_random_phase_sum(r))
-                mabs[ic, ik] = seen[1]
+    exact = {}
+    for ic, ik, p, key, _, _, lam, names, y in responses:
+        p2 = 0.5 * np.abs(y) ** 2
+        for j, nm in enumerate(names):
+            ms.setdefault(nm, np.zeros((nc, nk)))[ic, ik] = p2[:, j].sum()
+        for t in _angle_tags(names):
+            ya = y[:, names.index(f"{t}_angle_rad")] * (lam - 1.0)
+            rate.setdefault(t, np.zeros((nc, nk)))[ic, ik] = 0.5 * np.sum(np.abs(ya) ** 2)
+        if "wva_ms2" in names:
+            r = np.abs(y[:, names.index("wva_ms2")])
+            if mean_abs == "gaussian":
+                mabs[ic, ik] = math.sqrt(2.0 / math.pi) * math.sqrt(0.5 * np.sum(r * r))
+                continue
+            # the amplitudes are the same on every sea of one grid (only the phases
+            # differ): the expectation is computed once per candidate and grid
+            seen = exact.get(key)
+            if seen is None or np.max(np.abs(r - seen[0])) > 1e-9 * r.max():
+                seen = exact[key] = (r, mean_abs_of_random_phase_sum(r))
+            mabs[ic, ik] = seen[1]
     return LinearStatistics(_statistics(ms, mabs, names, rate, dt))
 
 
@@ -344,31 +357,23 @@ def steady_state_time_domain(layout, prepared, gains, vessel):
     transient, 1e-12 after the legacy 100 s, bench/bench_control_variate.py), at the
     cost of a few FFTs per candidate and sea instead of a step-by-step run. Parameters and returns as
     :func:`frequency_domain`."""
-    gains, dt, loops, grids = _setup(layout, prepared, gains, vessel)
+    gains, dt, responses = _each_response(layout, prepared, gains, vessel)
     nc, nk = len(gains), len(prepared)
     ms, rate, mean_abs, names = {}, {}, np.zeros((nc, nk)), None
-    cache = {}
-    for ic in range(nc):
-        for ik, p in enumerate(prepared):
-            bins, w, amp, n = grids[ik]
-            key = (ic, p.speed, n, bins.tobytes())
-            if key not in cache:
-                cache[key] = _responses(layout, loops[p.speed][ic], w, dt)
-            h, _, names = cache[key]
-            y = np.einsum("fom,fm->fo", h, amp)
-            spec = np.zeros((n // 2 + 1, y.shape[1]), dtype=complex)
-            spec[bins] = y * (n / 2.0)
-            series = np.fft.irfft(spec, n=n, axis=0)        # one period, from its start
-            start = 0 if n == p.n_record else p.n_transient  # the record within it
-            rec = series[start:start + p.n_record]
-            for j, nm in enumerate(names):
-                ms.setdefault(nm, np.zeros((nc, nk)))[ic, ik] = np.mean(rec[:, j] ** 2)
-            if "wva_ms2" in names:
-                mean_abs[ic, ik] = np.mean(np.abs(rec[:, names.index("wva_ms2")]))
-            for t in _angle_tags(names):
-                a = series[:, names.index(f"{t}_angle_rad")]
-                step = (np.roll(a, -1) - a)[start:start + p.n_record]   # k -> k+1
-                rate.setdefault(t, np.zeros((nc, nk)))[ic, ik] = np.mean(step ** 2)
+    for ic, ik, p, _, bins, n, _, names, y in responses:
+        spec = np.zeros((n // 2 + 1, y.shape[1]), dtype=complex)
+        spec[bins] = y * (n / 2.0)
+        series = np.fft.irfft(spec, n=n, axis=0)        # one period, from its start
+        start = 0 if n == p.n_record else p.n_transient  # the record within it
+        rec = series[start:start + p.n_record]
+        for j, nm in enumerate(names):
+            ms.setdefault(nm, np.zeros((nc, nk)))[ic, ik] = np.mean(rec[:, j] ** 2)
+        if "wva_ms2" in names:
+            mean_abs[ic, ik] = np.mean(np.abs(rec[:, names.index("wva_ms2")]))
+        for t in _angle_tags(names):
+            a = series[:, names.index(f"{t}_angle_rad")]
+            step = (np.roll(a, -1) - a)[start:start + p.n_record]   # k -> k+1
+            rate.setdefault(t, np.zeros((nc, nk)))[ic, ik] = np.mean(step ** 2)
     return LinearStatistics(_statistics(ms, mean_abs, names, rate, dt))
 
 
