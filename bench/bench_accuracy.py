@@ -3,7 +3,7 @@ against a fine, long truth and its standard error, as functions of the time step
 transient, the record length and the realisations per condition, for the members of the
 reference fronts, and the cheapest setting as accurate as today's.
 
-    python bench/bench_accuracy.py            # report (3-7 min on 2 cores at load 3-5)
+    python bench/bench_accuracy.py            # report (13-27 min on 2 cores at load 6-11)
     python bench/bench_accuracy.py --json     # one JSON object on stdout
     python bench/bench_accuracy.py --quick    # test-sized (a few seconds of simulation)
     python bench/bench_accuracy.py --markdown # the table of docs/accuracy.md
@@ -24,8 +24,9 @@ seeds, which start at ``SEED_BASE`` (disjoint from every run's and validation's)
 objectives and the limit constraints (time fractions) are reported.
 
 A setting is (dt, transient, record, realisations); its candidate-steps are what one
-candidate costs: conditions x realisations x (transient + record) / dt. Today's is
-``TODAY`` (dt 0.025 s, 100 s, 600 s, 2 realisations).
+candidate costs: conditions x realisations x (transient + record) / dt. The baseline,
+``TODAY``, is the legacy setting (dt 0.025 s, 100 s, 600 s, 2 realisations, the sea
+periodic on the whole simulated time: ``optiride.sea_settings.SETTINGS["legacy"]``).
 
 The truth is the expectation over seas at dt = 0.00625 s on a long record (``LONG``:
 200 s of transient, 1200 s scored), estimated in two levels on the same seas (a
