@@ -25,28 +25,36 @@ def _prepared(period, seed=3, heading=180.0, record=300.0, transient=50.0):
     return c, prepare_condition(default_vessel(), c, DT)
 
 
+def _mean_square_of_whole_periods(comps):
+    """sum |a|^2 / 2 over the frequency bins of a sea's components, from their complex
+    amplitudes alone (no series): a component that overtakes the ship (omega_e < 0)
+    enters its bin as its conjugate, and the components sharing a bin add."""
+    a = np.where(comps.omega_e < 0, np.conj(comps.amplitude), comps.amplitude)
+    if comps.bin is not None:
+        a = np.bincount(comps.bin, a.real) + 1j * np.bincount(comps.bin, a.imag)
+    return 0.5 * float(np.sum(np.abs(a) ** 2))
+
+
+def _components(c, n_samples):
+    return random_phase_components(
+        lambda w: bretschneider(w, sea_state(5).hs, sea_state(5).tp), c.speed,
+        n_samples, DT, np.random.default_rng(c.seed), c.heading)
+
+
 @pytest.mark.parametrize("heading", [180.0, 150.0, 30.0])
 def test_the_records_mean_square_is_the_components_own(heading):
     """Periodic on the record: the elevation's mean square over the scored record is
-    sum |a|^2 / 2 of its components to 1e-12 (head, bow-quartering and
-    stern-quartering seas, where up to three wave frequencies share a bin and the
-    record's value is that of the folded bins). Periodic on the whole simulated time,
-    the record is a part-period and misses it by more than 0.1 %."""
+    sum |a|^2 / 2 of its components' amplitudes to 1e-12 (head, bow-quartering and
+    stern-quartering seas, where up to three wave frequencies share a bin and add in
+    it). Periodic on the whole simulated time, the record is a part-period and misses
+    its components' value by more than 0.1 %."""
     c, p = _prepared("record", heading=heading)
-    comps = random_phase_components(
-        lambda w: bretschneider(w, sea_state(5).hs, sea_state(5).tp), c.speed,
-        p.n_record, DT, np.random.default_rng(c.seed), c.heading)
     eta = p.eta_cog[p.n_transient:]
-    folded = np.fft.rfft(comps.series(None)) / (p.n_record / 2.0)
-    expected = 0.5 * np.sum(np.abs(folded[1:]) ** 2)
+    expected = _mean_square_of_whole_periods(_components(c, p.n_record))
     assert np.mean(eta ** 2) == pytest.approx(expected, rel=1e-12)
     _, q = _prepared("simulation", heading=heading)
     part = q.eta_cog[q.n_transient:]
-    comps_q = random_phase_components(
-        lambda w: bretschneider(w, sea_state(5).hs, sea_state(5).tp), c.speed,
-        q.n_steps, DT, np.random.default_rng(c.seed), c.heading)
-    whole = np.fft.rfft(comps_q.series(None)) / (q.n_steps / 2.0)
-    own = 0.5 * np.sum(np.abs(whole[1:]) ** 2)
+    own = _mean_square_of_whole_periods(_components(c, q.n_steps))
     assert abs(np.mean(part ** 2) / own - 1.0) > 1e-3
 
 
@@ -76,9 +84,7 @@ def test_the_legacy_period_is_the_whole_simulated_time():
     """Periodic on the simulation, the grid's spacing is 2 pi / (transient + record):
     the first sample after the record's end would be the simulation's first."""
     c, p = _prepared("simulation")
-    comps = random_phase_components(
-        lambda w: bretschneider(w, sea_state(5).hs, sea_state(5).tp), c.speed,
-        p.n_steps, DT, np.random.default_rng(c.seed), c.heading)
+    comps = _components(c, p.n_steps)
     ramp_end = int(round(min(20.0, 0.5 * c.transient_s) / DT))
     np.testing.assert_allclose(p.eta_cog[ramp_end:], comps.series(None)[ramp_end:],
                                rtol=0, atol=1e-12)
